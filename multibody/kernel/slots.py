@@ -69,6 +69,8 @@ P_SHEAVE_DAMPING = 46    # moveable sheave damping [N s/m]
 P_MAX_PENETRATION = 47   # watchdog: deepest contact penetration allowed [m]
 P_MAX_BAND_STRAIN = 48   # watchdog: largest band link strain allowed
 P_MAX_SPEED = 49         # watchdog: largest segment speed allowed [m/s]
+P_CTRL_RELEASE = 50      # "force" control: from this time the primary takes P_CLAMP_P_SET [s]
+P_CLAMP_P_SET = 51       # "force" control: primary clamping force after P_CTRL_RELEASE [N]
 
 # --- accumulators acc[A_*]: carried between calls, and the outputs of the last call -----------
 A_T_LAST = 0             # time of the last call that advanced the integrals [s]
