@@ -38,7 +38,7 @@ def add_arguments(parser):
                         help="multibody: largest steady slip fraction, (0, 1) (default 0.02)")
     parser.add_argument("--end-time", default="0.13", metavar="SECONDS",
                         help="multibody: simulated time of each run, [0.03, 10] s (default "
-                             "0.13; load ramp from 8 % to 53 % of it, window the last 30 %)")
+                             "0.13; load ramp from 8 %% to 53 %% of it, window the last 30 %%)")
     parser.add_argument("--clamp-max", default=None, metavar="F",
                         help="multibody: largest secondary clamping tried [N] (default 8 x "
                              "the analytic slip-limit clamping)")
