@@ -95,7 +95,8 @@ def choose_step(n_elements: int, rule: str = "stable", extra=(), safety: float =
     "case" = that number; "stable" = that number, unless it exceeds ``safety`` x the model's
     explicit stability limit (multibody.simulate.stable_step), then that limit rounded down to
     two digits."""
-    from multibody.simulate import AUTO_STEP, prepare, step_limits, step_size_of
+    from multibody.simulate import (AUTO_STEP, implicit_friction, prepare, step_limits,
+                                    step_size_of, usable_limits)
     from pushbelt.bind import belt_inputs
     from pushbelt.case import load_case
 
@@ -103,7 +104,7 @@ def choose_step(n_elements: int, rule: str = "stable", extra=(), safety: float =
     case = load_case(overrides=list(extra) + benchmark_overrides(n_elements, base))
     h_case = case.solver.step_size
     params, layout, _, _ = prepare(belt_inputs(case))
-    limits = step_limits(params, layout)
+    limits = usable_limits(step_limits(params, layout), implicit_friction(case.solver))
     limit = min(limits)
     if h_case == AUTO_STEP:
         h = step_size_of(case.solver, limits)

@@ -141,9 +141,22 @@ def step_limits(params, layout) -> tuple[float, float]:
     return 2.0 / max(omegas), 2.0 / max(rate_band, rate_wedge)
 
 
-def stable_step(params, layout) -> float:
-    """Largest explicit step: the smaller of the two :func:`step_limits`."""
-    return min(step_limits(params, layout))
+def implicit_friction(solver, force_user_function: bool = False) -> bool:
+    """Whether a run takes its friction with each contact's end-of-step velocity (kernel:
+    wedge.flank_friction, band.node_friction): the one-evaluation schemes whose forces are set
+    once per step. Multi-stage schemes (RK44, ...) and a force user function keep the explicit
+    law, whose rate limits the step."""
+    return solver.integrator in ONE_EVALUATION_SCHEMES and not force_user_function
+
+
+def usable_limits(limits: tuple[float, float], implicit: bool) -> tuple[float, float]:
+    """The :func:`step_limits` that bind a run: the friction's only when it is explicit."""
+    return (limits[0], math.inf) if implicit else limits
+
+
+def stable_step(params, layout, implicit: bool = True) -> float:
+    """Largest explicit step: the modes' limit, and the friction's when it is explicit."""
+    return min(usable_limits(step_limits(params, layout), implicit))
 
 
 def auto_target(limits: tuple[float, float]) -> float:
@@ -180,7 +193,7 @@ def run_step(inputs) -> tuple[float, float]:
     (no Exudyn): for a caller that needs the step before the run (a checkpoint interval in
     steps, a benchmark)."""
     params, layout, _, _ = prepare(inputs)
-    limits = step_limits(params, layout)
+    limits = usable_limits(step_limits(params, layout), implicit_friction(inputs.solver))
     return step_size_of(inputs.solver, limits), min(limits)
 
 
@@ -319,7 +332,9 @@ def _kernel_parameters(inputs, params, layout, delta0) -> np.ndarray:
         clamp_s=ctrl.clamp_secondary, ctrl_k=ctrl.ratio_control_gain,
         ctrl_i=ctrl.ratio_control_gain * 50.0, ratio_target=ctrl.ratio, ctrl_on=1.0,
         sheave_damping=pul.sheave_damping, max_penetration=max(20.0 * max(delta0), 2e-4),
-        max_band_strain=0.01, max_speed=20.0 * layout.belt_speed + 50.0)
+        max_band_strain=0.01, max_speed=20.0 * layout.belt_speed + 50.0,
+        seg_mass=params.segment_mass, seg_inertia=params.segment_inertia, band_node_mass=m_b,
+        friction_step=0.0)
 
 
 def initial_coordinates(layout, drive0):
@@ -393,7 +408,9 @@ class _BeltRun:
             inputs = dataclasses.replace(inputs, control=dataclasses.replace(
                 inputs.control, clamp_secondary=float(initial_forces[1])))
         params, layout, par, drive0 = prepare(inputs)
-        limits = step_limits(params, layout)
+        self.once_per_step = implicit_friction(inputs.solver, force_user_function)
+        explicit_limits = step_limits(params, layout)
+        limits = usable_limits(explicit_limits, self.once_per_step)
         h = step_size_of(inputs.solver, limits)  # "auto": from the model's estimate
         _warn_above_stable_step(h, limits)
         if initial_forces is not None:  # a circuit sets both forces
@@ -412,8 +429,8 @@ class _BeltRun:
         K.belt_forces(0.0, self.q0, self.v0, *start)
         self.next_progress = 0.0
         self.accel = np.zeros(self.q0.size)  # the accelerations the solver last used
-        self.once_per_step = (sol.integrator in ONE_EVALUATION_SCHEMES
-                              and not force_user_function)
+        if self.once_per_step:  # friction with each contact's end-of-step velocity (issue 13)
+            par[K.P_FRICTION_STEP] = h
         if checkpoint is not None:
             self._require_step_boundaries()
         self.system = build_system(layout, params, drive_inertias(inputs), drive0,
@@ -424,7 +441,8 @@ class _BeltRun:
         n_samples = int(math.floor(sol.end_time / sol.sample_period + 1e-9)) + 1
         self.recorder = _Recorder(n, nb, n_samples, sol.sample_period, self.system.masses,
                                   self.h)
-        self.meta = _metadata(inputs, params, layout, par, start.acc, self.h, limits)
+        self.meta = _metadata(inputs, params, layout, par, start.acc, self.h, limits,
+                              explicit_limits[1])
         self.settings = solver_settings(sol.end_time, self.h)
         it = self.settings.timeIntegration
         self.h_solver = it.endTime / it.numberOfSteps
@@ -620,7 +638,7 @@ def step_warning(h: float, limit: float, auto: float) -> str:
             f"{auto:.2g} s")
 
 
-def _metadata(inputs, params, layout, par, eq_acc, h, limits) -> dict:
+def _metadata(inputs, params, layout, par, eq_acc, h, limits, explicit_friction_limit) -> dict:
     sol = inputs.solver
     return {
         "n_elements": params.n_segments, "n_band_nodes": params.n_band_nodes,
@@ -635,7 +653,8 @@ def _metadata(inputs, params, layout, par, eq_acc, h, limits) -> dict:
         "clamp_secondary0": float(eq_acc[K.A_AXIAL_S]),
         "ratio": inputs.control.ratio, "load_torque": inputs.drive.load_torque,
         "step_size": h, "step_rule": "auto" if sol.step_size == AUTO_STEP else "given",
-        "stable_step_modes": limits[0], "stable_step_friction": limits[1],
+        "stable_step_modes": limits[0], "stable_step_friction": explicit_friction_limit,
+        "friction_scheme": "implicit" if math.isinf(limits[1]) else "explicit",
         "step_safety": STEP_SAFETY, "friction_safety": FRICTION_SAFETY,
         "integrator": sol.integrator,
         "sample_period": sol.sample_period,

@@ -290,15 +290,14 @@ def run_overrides(base, ratio, torque, speed_rpm, clamp, end_time, model) -> dic
     # every run has the same keys in the same order: one sweep table holds them all
     if model != "multibody":
         return ov
-    from multibody.simulate import prepare, stable_step
+    from multibody.simulate import run_step
     from pushbelt.bind import belt_inputs
     from pushbelt.simulation import smallest_segment_count
 
     case = base.with_overrides(ov)
     n = max(case.belt.n_elements, smallest_segment_count(case))  # 8 on the smaller wrap
     ov["belt.n_elements"] = min(n, case.physical_elements)
-    params, layout, _, _ = prepare(belt_inputs(base.with_overrides(ov)))
-    limit = 0.5 * stable_step(params, layout)
+    limit = 0.5 * run_step(belt_inputs(base.with_overrides(ov)))[1]  # the stable estimate
     given = case.solver.step_size  # a number caps the step; "auto" leaves it to the limit
     step = limit if given == "auto" else min(float(given), limit)
     # a whole number of steps per sample period (the first sample at t = 0, as the default)

@@ -18,13 +18,15 @@ from multibody.kernel.bookkeeping import (advance_integrals, latch_status, store
 from multibody.kernel.drive import (primary_drive, ratio_controller, secondary_load,
                                     sheave_clamping)
 from multibody.kernel.faces import face_forces
-from multibody.kernel.slots import (D_THETA_P, D_THETA_S, D_X_P, D_X_S, OK,
+from multibody.kernel.slots import (A_FRICTION_ITERS, D_THETA_P, D_THETA_S, D_X_P, D_X_S, OK,
                                     P_ALPHA, P_BAND_H, P_BLEND, P_C_BAND, P_C_E, P_C_SAD, P_C_W,
                                     P_CENTER_DISTANCE, P_DELTA0_P, P_DELTA0_S, P_EAR_CLEAR,
                                     P_FACE_H, P_FLANK_X, P_FLANK_Y, P_K_BAND, P_K_E, P_K_SAD,
                                     P_K_W, P_L0_BAND, P_MU, P_MU_B, P_RG0_P, P_RG0_S, P_SEG_LEN,
-                                    P_V_EPS)
-from multibody.kernel.wedge import Pulley, WedgeLaw, groove, tangent_directions, wedge_forces
+                                    P_V_EPS, P_FRICTION_STEP, P_SEG_MASS, P_SEG_INERTIA,
+                                    P_BAND_NODE_MASS)
+from multibody.kernel.wedge import (Pulley, WedgeLaw, flank_friction, groove,
+                                    tangent_directions, wedge_forces)
 
 RAMP_PEN = 1e-6  # m: contact damping fades in over the first micrometre of penetration
 
@@ -37,8 +39,8 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
     The arrays after qd are a :class:`~multibody.kernel.slots.KernelBuffers` (call as
     ``belt_forces(t, q, qd, *buffers)``): f is overwritten; par is read; hint (the segment each
     band node rests on) and acc (integrals, watchdog, outputs) are updated; seg_out (n, 9) and
-    band_out (nb, 4) receive the diagnostics; scratch (n, 6) holds each segment's direction and
-    saddle crown for this call (columns SC_*)."""
+    band_out (nb, 4) receive the diagnostics; scratch (n, SC_*) holds each segment's direction,
+    saddle crown and flank loads for this call."""
     n, nb = scratch.shape[0], band_out.shape[0]
     for i in range(f.shape[0]):
         f[i] = 0.0
@@ -54,9 +56,10 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
     cdist = par[P_CENTER_DISTANCE]
     wedge_law = WedgeLaw(par[P_FLANK_X], par[P_FLANK_Y], sa, ta,
                          2.0 * par[P_K_W] * sa * sa, 2.0 * par[P_C_W] * sa * sa,
-                         par[P_MU], v_eps2, RAMP_PEN)
+                         par[P_MU], v_eps2, RAMP_PEN, par[P_FRICTION_STEP])
     saddle_law = SaddleLaw(half, par[P_BLEND], par[P_BAND_H], par[P_EAR_CLEAR], par[P_K_SAD],
-                           par[P_C_SAD], par[P_MU_B], v_eps2, RAMP_PEN)
+                           par[P_C_SAD], par[P_MU_B], v_eps2, RAMP_PEN, par[P_FRICTION_STEP],
+                           par[P_BAND_NODE_MASS])
 
     # the grooves from the sheave travels, the tangent points of the running path
     rg_p, rgd_p, rrun_p = groove(par[P_RG0_P], par[P_DELTA0_P], q[i_xp], qd[i_xp], ta)
@@ -94,10 +97,16 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
     potential, p_diss, status, worst_strain = band_links(
         q, qd, f, band_out, ib, par[P_K_BAND], par[P_C_BAND], par[P_L0_BAND], potential, p_diss,
         status)
-    potential, p_diss, worst_pen, worst_idx, worst_kind = saddle_forces(
+    potential, p_diss, worst_pen, worst_idx, worst_kind, iters = saddle_forces(
         q, qd, f, hint, band_out, scratch, ib, saddle_law, potential, p_diss, worst_pen,
         worst_idx, worst_kind)
     crown_forces(f, scratch)
+    if wedge_law.h > 0.0:  # flank friction last: with every other force on the segments known
+        p_diss, torque_belt_p, torque_belt_s, it = flank_friction(
+            q, qd, f, seg_out, scratch, primary, secondary, wedge_law, par[P_SEG_MASS],
+            par[P_SEG_INERTIA], p_diss, torque_belt_p, torque_belt_s)
+        iters += it
+    acc[A_FRICTION_ITERS] = iters
 
     # drive, shafts and load: the belt's friction torques act on the pulleys
     f[ip + D_THETA_P] += torque_belt_p

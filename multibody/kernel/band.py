@@ -34,6 +34,8 @@ class SaddleLaw(NamedTuple):
     mu_b: float
     v_eps2: float    # [m^2/s^2]
     ramp_pen: float  # [m]
+    h: float         # step of the local implicit friction (:func:`node_friction`); 0: explicit
+    m_node: float    # band node mass [kg]
 
 
 @numba.njit(cache=True, inline="always")
@@ -138,6 +140,7 @@ def node_on_segment(k, rx, ry, sl, yl, wgt, dw, kappa, c, s, vx, vy, w, bvx, bvy
     ry_ = rvx * s - rvy * c
     fs = 0.0
     fyl = 0.0
+    fn_sad = 0.0  # saddle normal force, for the implicit friction
     pen = ysad - yl
     if pen > 0.0:  # on the saddle
         pen_d = dysad * rs_ - ry_
@@ -149,13 +152,15 @@ def node_on_segment(k, rx, ry, sl, yl, wgt, dw, kappa, c, s, vx, vy, w, bvx, bvy
         fyl += fn
         # the crown follows the segment's place (in arc or strand): dV/dkappa
         dvk += f_el * (-sl * sl / (root * (1.0 + root)))
-        sv = math.sqrt(rs_ * rs_ + law.v_eps2)
-        ffr = -law.mu_b * fn * rs_ / sv  # regularised Coulomb along the saddle
-        p_diss -= ffr * rs_
-        fs += ffr
+        fn_sad = fn
+        if law.h <= 0.0:  # else with the node's end-of-step velocity (node_friction)
+            sv = math.sqrt(rs_ * rs_ + law.v_eps2)
+            ffr = -law.mu_b * fn * rs_ / sv  # regularised Coulomb along the saddle
+            p_diss -= ffr * rs_
+            fs += ffr
+            fr_tot += ffr
+            sl_tot += wgt * rs_
         n_tot += fn
-        fr_tot += ffr
-        sl_tot += wgt * rs_
         if wgt * pen > worst_pen:
             worst_pen = wgt * pen
             worst_idx = k
@@ -175,7 +180,86 @@ def node_on_segment(k, rx, ry, sl, yl, wgt, dw, kappa, c, s, vx, vy, w, bvx, bvy
         fyl -= fn
         dvk -= f_el * (-sl * sl / (root * (1.0 + root)))
     return (fs, fyl, dvk, potential, p_diss, n_tot, fr_tot, sl_tot, worst_pen, worst_idx,
-            worst_kind)
+            worst_kind, fn_sad, mvx * c + mvy * s)
+
+
+@numba.njit(cache=True, inline="always")
+def node_friction(f, i, bvx, bvy, law, nfr, k0, fn0, c0, s0, rx0, ry0, vt0, wg0, k1, fn1, c1,
+                  s1, rx1, ry1, vt1, wg1, p_diss, fr_tot, sl_tot):
+    """Band-saddle friction of one band node on its (one or two) saddles, computed with the
+    node's own end-of-step velocity (issue 13, as :func:`multibody.kernel.wedge.flank_friction`
+    for the flanks): v+ = v_p + (h / m) sum t_k f_k(t_k . v+ - vt_k), v_p = v + h F / m with F
+    the node's other forces (links and saddle normals, already in f), vt_k the saddle's speed
+    along its direction t_k, held over the step (a segment is ten band nodes heavy). v+
+    minimises the convex 0.5 m |v - v_p|^2 + h sum mu_b N_k sqrt(u_k^2 + v_eps^2): Newton with
+    backtracking, stable for any h mu_b N / (v_eps m). The reaction acts on each segment at
+    the node; the power books the step's mean sliding speed. Scalars only (called per node)."""
+    m = law.m_node
+    h = law.h
+    pvx = bvx + h * f[i] / m
+    pvy = bvy + h * f[i + 1] / m
+    vx, vy = bvx, bvy  # the start of the step: near v+ in a steady state
+    a0 = h * law.mu_b * fn0
+    a1 = h * law.mu_b * fn1 if nfr > 1 else 0.0
+    u0 = vx * c0 + vy * s0 - vt0
+    u1 = vx * c1 + vy * s1 - vt1
+    e_old = (0.5 * m * ((vx - pvx) ** 2 + (vy - pvy) ** 2) + a0 * math.sqrt(u0 * u0 + law.v_eps2)
+             + a1 * math.sqrt(u1 * u1 + law.v_eps2))
+    iters = 0
+    for _ in range(40):
+        iters += 1
+        sv0 = math.sqrt(u0 * u0 + law.v_eps2)
+        sv1 = math.sqrt(u1 * u1 + law.v_eps2)
+        g0 = a0 * u0 / sv0
+        g1 = a1 * u1 / sv1
+        gx = m * (vx - pvx) + g0 * c0 + g1 * c1
+        gy = m * (vy - pvy) + g0 * s0 + g1 * s1
+        k0_ = a0 * law.v_eps2 / (sv0 * sv0 * sv0)
+        k1_ = a1 * law.v_eps2 / (sv1 * sv1 * sv1)
+        hxx = m + k0_ * c0 * c0 + k1_ * c1 * c1
+        hxy = k0_ * c0 * s0 + k1_ * c1 * s1
+        hyy = m + k0_ * s0 * s0 + k1_ * s1 * s1
+        det = hxx * hyy - hxy * hxy
+        dx = -(hyy * gx - hxy * gy) / det
+        dy = -(hxx * gy - hxy * gx) / det
+        slope = gx * dx + gy * dy
+        step = 1.0
+        for _ls in range(30):
+            nx, ny = vx + step * dx, vy + step * dy
+            n0 = nx * c0 + ny * s0 - vt0
+            n1 = nx * c1 + ny * s1 - vt1
+            e_new = (0.5 * m * ((nx - pvx) ** 2 + (ny - pvy) ** 2)
+                     + a0 * math.sqrt(n0 * n0 + law.v_eps2) + a1 * math.sqrt(n1 * n1 + law.v_eps2))
+            if e_new <= e_old + 1e-4 * step * slope:
+                break
+            step *= 0.5
+        vx, vy = vx + step * dx, vy + step * dy
+        u0 = vx * c0 + vy * s0 - vt0
+        u1 = vx * c1 + vy * s1 - vt1
+        e_old = e_new
+        # converged, or a full Newton step this small (the next correction ~ change^2 / v_eps)
+        if step * (abs(dx) + abs(dy)) < (1e-2 if step == 1.0 else 1e-4) * math.sqrt(law.v_eps2):
+            break
+    # the forces at v+, booked at the step's mean sliding speed
+    u00 = bvx * c0 + bvy * s0 - vt0
+    u10 = bvx * c1 + bvy * s1 - vt1
+    ff0 = -law.mu_b * fn0 * u0 / math.sqrt(u0 * u0 + law.v_eps2)
+    ff1 = -law.mu_b * fn1 * u1 / math.sqrt(u1 * u1 + law.v_eps2) if nfr > 1 else 0.0
+    p_diss -= ff0 * 0.5 * (u0 + u00) + ff1 * 0.5 * (u1 + u10)
+    fr_tot += ff0 + ff1
+    sl_tot += wg0 * u0 + (wg1 * u1 if nfr > 1 else 0.0)
+    for kk in range(nfr):
+        if kk == 0:
+            ff, c, s, rx, ry, k = ff0, c0, s0, rx0, ry0, k0
+        else:
+            ff, c, s, rx, ry, k = ff1, c1, s1, rx1, ry1, k1
+        fwx, fwy = ff * c, ff * s
+        f[i] += fwx
+        f[i + 1] += fwy
+        f[3 * k] -= fwx
+        f[3 * k + 1] -= fwy
+        f[3 * k + 2] -= rx * fwy - ry * fwx
+    return p_diss, fr_tot, sl_tot, iters
 
 
 @numba.njit(cache=True, inline="always")
@@ -185,8 +269,11 @@ def saddle_forces(q, qd, f, hint, band_out, scratch, ib, law,
     side the node lies (a node never spans more than two saddles), each through
     :func:`node_on_segment`; the reaction acts on the segment at the node. The hint moves to the
     segment of larger support weight. Writes the nodes' saddle columns and each segment's
-    dV/dkappa; returns the running sums."""
+    dV/dkappa. With a friction step (law.h > 0) the node's friction is implicit
+    (:func:`node_friction`), taken once its saddle normals are in f. Returns the running sums
+    and the friction's Newton iterations."""
     n = scratch.shape[0]
+    iters = 0
     for j in range(band_out.shape[0]):
         bx, by = q[ib + 2 * j], q[ib + 2 * j + 1]
         bvx, bvy = qd[ib + 2 * j], qd[ib + 2 * j + 1]
@@ -196,6 +283,13 @@ def saddle_forces(q, qd, f, hint, band_out, scratch, ib, law,
         fr_tot = 0.0
         sl_tot = 0.0
         kh = hint[j]
+        nfr = 0  # saddle contacts of this node for its implicit friction
+        k0 = k1 = -1
+        fn0 = fn1 = 0.0
+        c0 = s0 = c1 = s1 = 0.0
+        rx0 = ry0 = rx1 = ry1 = 0.0
+        vt0 = vt1 = 0.0
+        wg0 = wg1 = 0.0
         side = 1 if ((bx - q[3 * kh]) * scratch[kh, SC_COS]
                      + (by - q[3 * kh + 1]) * scratch[kh, SC_SIN]) > 0.0 else -1
         for off in range(2):
@@ -208,10 +302,16 @@ def saddle_forces(q, qd, f, hint, band_out, scratch, ib, law,
             if wgt <= 0.0:
                 continue
             (fs, fyl, scratch[k, SC_DV_DKAPPA], potential, p_diss, n_tot, fr_tot, sl_tot,
-             worst_pen, worst_idx, worst_kind) = node_on_segment(
+             worst_pen, worst_idx, worst_kind, fn_sad, vt_seg) = node_on_segment(
                 k, rx, ry, sl, yl, wgt, dw, scratch[k, SC_KAPPA], c, s, qd[3 * k],
                 qd[3 * k + 1], qd[3 * k + 2], bvx, bvy, scratch[k, SC_DV_DKAPPA], law,
                 potential, p_diss, n_tot, fr_tot, sl_tot, worst_pen, worst_idx, worst_kind)
+            if fn_sad > 0.0 and law.h > 0.0:
+                if nfr == 0:
+                    k0, fn0, c0, s0, rx0, ry0, vt0, wg0 = k, fn_sad, c, s, rx, ry, vt_seg, wgt
+                else:
+                    k1, fn1, c1, s1, rx1, ry1, vt1, wg1 = k, fn_sad, c, s, rx, ry, vt_seg, wgt
+                nfr += 1
             if fs == 0.0 and fyl == 0.0:
                 continue
             # world force on the band node; the reaction acts on the segment at the node
@@ -222,11 +322,16 @@ def saddle_forces(q, qd, f, hint, band_out, scratch, ib, law,
             f[3 * k] -= fwx
             f[3 * k + 1] -= fwy
             f[3 * k + 2] -= rx * fwy - ry * fwx
+        if nfr > 0:  # the node's other forces are all in f
+            p_diss, fr_tot, sl_tot, it = node_friction(
+                f, ib + 2 * j, bvx, bvy, law, nfr, k0, fn0, c0, s0, rx0, ry0, vt0, wg0, k1, fn1,
+                c1, s1, rx1, ry1, vt1, wg1, p_diss, fr_tot, sl_tot)
+            iters += it
         hint[j] = best_k
         band_out[j, B_SADDLE_NORMAL] = n_tot
         band_out[j, B_SADDLE_FRICTION] = fr_tot
         band_out[j, B_SLIDE] = sl_tot
-    return potential, p_diss, worst_pen, worst_idx, worst_kind
+    return potential, p_diss, worst_pen, worst_idx, worst_kind, iters
 
 
 @numba.njit(cache=True, inline="always")

@@ -71,6 +71,10 @@ P_MAX_BAND_STRAIN = 48   # watchdog: largest band link strain allowed
 P_MAX_SPEED = 49         # watchdog: largest segment speed allowed [m/s]
 P_CTRL_RELEASE = 50      # "force" control: from this time the primary takes P_CLAMP_P_SET [s]
 P_CLAMP_P_SET = 51       # "force" control: primary clamping force after P_CTRL_RELEASE [N]
+P_SEG_MASS = 52          # segment mass (implicit friction's local solve) [kg]
+P_SEG_INERTIA = 53       # segment in-plane inertia about its pitch point [kg m^2]
+P_BAND_NODE_MASS = 54    # band node mass [kg]
+P_FRICTION_STEP = 55     # step h of the local implicit friction (0: friction explicit) [s]
 
 # --- accumulators acc[A_*]: carried between calls, and the outputs of the last call -----------
 A_T_LAST = 0             # time of the last call that advanced the integrals [s]
@@ -110,6 +114,7 @@ A_INT_OMEGA_P = 32
 A_INT_OMEGA_S = 33
 A_INT_RATIO_GEO = 34
 A_CLAMP_P_DES = 35       # primary force the ratio controller demands [N]
+A_FRICTION_ITERS = 36    # Newton iterations of the implicit friction in the last call
 
 # --- per-segment diagnostics seg_out[k, S_*] --------------------------------------------------
 S_FACE_ROCK = 0          # face force at the rocking edge on the next segment [N]
@@ -135,6 +140,10 @@ SC_KAPPA = 2             # saddle crown curvature [1/m]
 SC_KAPPA_DX = 3          # d kappa / d x [1/m^2]
 SC_KAPPA_DY = 4          # d kappa / d y [1/m^2]
 SC_DV_DKAPPA = 5         # d V / d kappa summed over the band nodes on this saddle [J m]
+SC_N_FLANK = 6           # flank normal force N of the flank point (pulley j, side i) in column
+SC_N_FLANK_P1 = 7        # SC_N_FLANK + 2 j + i [N] (read by the implicit flank friction)
+SC_N_FLANK_S0 = 8
+SC_N_FLANK_S1 = 9
 
 # --- drive coordinates, offsets from 3 n + 2 nb -----------------------------------------------
 D_THETA_P = 0            # primary pulley angle [rad]

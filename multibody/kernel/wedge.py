@@ -14,10 +14,11 @@ import math
 from typing import NamedTuple
 
 import numba
+import numpy as np
 
 from multibody.kernel.penalty import penalty, point_velocity
 from multibody.kernel.slots import (BAD_NUMBER, KIND_WEDGE, S_FRIC_T_P, S_FRIC_T_S, S_SLIDE_P,
-                                    S_SLIDE_S, S_WEDGE_P, S_WEDGE_S, SC_COS, SC_SIN)
+                                    S_SLIDE_S, S_WEDGE_P, S_WEDGE_S, SC_COS, SC_N_FLANK, SC_SIN)
 from variator.geometry import scalar_strand_angle
 
 # the open-belt strand angle phi = asin((R_s - R_p) / C) has its one home in variator.geometry
@@ -36,6 +37,7 @@ class WedgeLaw(NamedTuple):
     mu: float
     v_eps2: float    # squared friction regularisation velocity [m^2/s^2]
     ramp_pen: float  # damping fade-in penetration [m]
+    h: float         # step of the local implicit friction (:func:`flank_friction`); 0: explicit
 
 
 class Pulley(NamedTuple):
@@ -158,9 +160,11 @@ def wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, fsheave, pul, law,
     nsum = 0.0
     ftsum = 0.0
     slide = 0.0
+    n_side0 = 0.0  # normal force of each flank point, for the implicit friction
+    n_side1 = 0.0
     if rp > dref + law.fx + law.fy + 1e-3:  # too far out for any flank point to touch
         return (fx, fy, mz, fsheave, nsum, ftsum, slide, potential, p_diss, torque, axial,
-                worst_pen, worst_idx, worst_kind)
+                worst_pen, worst_idx, worst_kind, n_side0, n_side1)
     ex_, ey_ = pdx / rp, pdy / rp
     shift, dshift = reference_shift(ex_, ey_, pul, dref, law.fx)
     for side in range(2):
@@ -182,9 +186,16 @@ def wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, fsheave, pul, law,
         potential += energy
         p_diss += power
         n_flank = f_rad / (2.0 * law.sa)
-        ffx, ffy, svx, svy = sheave_friction(pvx, pvy, dx, dy, pul.omega, n_flank, law.mu,
-                                             law.v_eps2)
-        p_diss -= ffx * svx + ffy * svy
+        if law.h > 0.0:  # friction later, with its end-of-step velocity (flank_friction)
+            ffx = ffy = svx = svy = 0.0
+            if side == 0:
+                n_side0 = n_flank
+            else:
+                n_side1 = n_flank
+        else:
+            ffx, ffy, svx, svy = sheave_friction(pvx, pvy, dx, dy, pul.omega, n_flank, law.mu,
+                                                 law.v_eps2)
+            p_diss -= ffx * svx + ffy * svy
         fxt = f_rad * erx + ffx
         fyt = f_rad * ery + ffy
         fx += fxt
@@ -207,7 +218,7 @@ def wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, fsheave, pul, law,
             worst_idx = k
             worst_kind = KIND_WEDGE
     return (fx, fy, mz, fsheave, nsum, ftsum, 0.5 * slide, potential, p_diss, torque, axial,
-            worst_pen, worst_idx, worst_kind)
+            worst_pen, worst_idx, worst_kind, n_side0, n_side1)
 
 
 @numba.njit(cache=True, inline="always")
@@ -230,14 +241,172 @@ def wedge_forces(q, qd, f, seg_out, scratch, primary, secondary, law, potential,
         fx, fy, mz = f[3 * k], f[3 * k + 1], f[3 * k + 2]
         (fx, fy, mz, f[primary.i_x], seg_out[k, S_WEDGE_P], seg_out[k, S_FRIC_T_P],
          seg_out[k, S_SLIDE_P], potential, p_diss, torque_p, axial_p, worst_pen, worst_idx,
-         worst_kind) = wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, f[primary.i_x],
+         worst_kind, scratch[k, SC_N_FLANK], scratch[k, SC_N_FLANK + 1]) = wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, f[primary.i_x],
                                        primary, law, potential, p_diss, torque_p, axial_p,
                                        worst_pen, worst_idx, worst_kind)
         (fx, fy, mz, f[secondary.i_x], seg_out[k, S_WEDGE_S], seg_out[k, S_FRIC_T_S],
          seg_out[k, S_SLIDE_S], potential, p_diss, torque_s, axial_s, worst_pen, worst_idx,
-         worst_kind) = wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, f[secondary.i_x],
+         worst_kind, scratch[k, SC_N_FLANK + 2], scratch[k, SC_N_FLANK + 3]) = wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, f[secondary.i_x],
                                        secondary, law, potential, p_diss, torque_s, axial_s,
                                        worst_pen, worst_idx, worst_kind)
         f[3 * k], f[3 * k + 1], f[3 * k + 2] = fx, fy, mz
     return (potential, p_diss, torque_p, torque_s, axial_p, axial_s, status, worst_pen,
             worst_idx, worst_kind)
+
+
+@numba.njit(cache=True, inline="always")
+def solve_sym3(a11, a12, a13, a22, a23, a33, b1, b2, b3):
+    """Solution of the symmetric 3 x 3 system A x = b (Cramer's rule; A positive definite)."""
+    c11 = a22 * a33 - a23 * a23
+    c12 = a13 * a23 - a12 * a33
+    c13 = a12 * a23 - a13 * a22
+    det = a11 * c11 + a12 * c12 + a13 * c13
+    c22 = a11 * a33 - a13 * a13
+    c23 = a12 * a13 - a11 * a23
+    c33 = a11 * a22 - a12 * a12
+    return ((c11 * b1 + c12 * b2 + c13 * b3) / det, (c12 * b1 + c22 * b2 + c23 * b3) / det,
+            (c13 * b1 + c23 * b2 + c33 * b3) / det)
+
+
+@numba.njit(cache=True, inline="always")
+def flank_friction(q, qd, f, seg_out, scratch, primary, secondary, law, m, inertia,
+                   p_diss, torque_p, torque_s):
+    """Flank friction of every segment computed with the segment's own end-of-step velocity
+    (issue 13: friction that does not set the explicit step).
+
+    Velocity Verlet kicks the velocity by h M^-1 f over a step. The regularised Coulomb force
+    f_i = -2 mu N_i u_i / sqrt(|u_i|^2 + v_eps^2) of a flank point acts like a damper
+    2 mu N / v_eps, stable explicitly only for h c / m < 2. Here the flank points of one segment
+    take their friction at the velocity v+ the segment ends the step with, v+ = v_p + h W
+    sum J_i^T f_i(J_i v+), v_p = v + h W F (F: every other force on the segment, already in f;
+    W: the segment's inverse mass and inertia; the sheave's speed held over the step). v+
+    minimises the convex E(v) = 0.5 (v - v_p)^T W^-1 (v - v_p)
+    + h sum 2 mu N_i sqrt(|u_i|^2 + eps^2)
+    (backward Euler of a gradient flow), found by Newton with backtracking, so the step is
+    stable for any h c / m; the steady state is the explicit law's (same f(u) at rest). The
+    dissipated power books the friction at the step's mean sliding velocity (u + u+) / 2, which
+    is the kinetic energy the friction impulse removes, so the energy balance closes. Adds the
+    forces to f, the reaction torques to the pulleys, the friction columns to seg_out."""
+    ox = np.zeros(4)
+    oy = np.zeros(4)
+    sx = np.zeros(4)
+    sy = np.zeros(4)
+    mu2 = np.zeros(4)
+    dxs = np.zeros(4)
+    dys = np.zeros(4)
+    jp = np.zeros(4, np.int64)
+    h = law.h
+    v_eps2 = law.v_eps2
+    iters = 0
+    for k in range(scratch.shape[0]):
+        n_pts = 0
+        c, s = scratch[k, SC_COS], scratch[k, SC_SIN]
+        x, y = q[3 * k], q[3 * k + 1]
+        for j in range(2):
+            pul = primary if j == 0 else secondary
+            for side in range(2):
+                nf = scratch[k, SC_N_FLANK + 2 * j + side]
+                if nf <= 0.0:
+                    continue
+                a = law.fx if side == 0 else -law.fx
+                oxi = a * c - law.fy * s
+                oyi = a * s + law.fy * c
+                dx, dy = x + oxi - pul.cx, y + oyi
+                ox[n_pts], oy[n_pts] = oxi, oyi
+                sx[n_pts], sy[n_pts] = -pul.omega * dy, pul.omega * dx  # sheave surface speed
+                dxs[n_pts], dys[n_pts] = dx, dy
+                mu2[n_pts] = 2.0 * law.mu * nf
+                jp[n_pts] = j
+                n_pts += 1
+        if n_pts == 0:
+            continue
+        vx0, vy0, w0 = qd[3 * k], qd[3 * k + 1], qd[3 * k + 2]
+        # predicted end-of-step velocity from every other force on the segment
+        pxv = vx0 + h * f[3 * k] / m
+        pyv = vy0 + h * f[3 * k + 1] / m
+        pwv = w0 + h * f[3 * k + 2] / inertia
+        vx, vy, w = vx0, vy0, w0  # the start of the step: near v+ in a steady state
+        e_old = 0.5 * (m * ((vx - pxv) ** 2 + (vy - pyv) ** 2) + inertia * (w - pwv) ** 2)
+        for i in range(n_pts):
+            ux = vx - w * oy[i] - sx[i]
+            uy = vy + w * ox[i] - sy[i]
+            e_old += h * mu2[i] * math.sqrt(ux * ux + uy * uy + v_eps2)
+        for _ in range(40):
+            iters += 1
+            # gradient and Hessian of E
+            g1 = m * (vx - pxv)
+            g2 = m * (vy - pyv)
+            g3 = inertia * (w - pwv)
+            a11, a12, a13, a22, a23, a33 = m, 0.0, 0.0, m, 0.0, inertia
+            for i in range(n_pts):
+                ux = vx - w * oy[i] - sx[i]
+                uy = vy + w * ox[i] - sy[i]
+                sv = math.sqrt(ux * ux + uy * uy + v_eps2)
+                fac = h * mu2[i] / sv
+                gx, gy = fac * ux, fac * uy
+                g1 += gx
+                g2 += gy
+                g3 += -oy[i] * gx + ox[i] * gy
+                # fac (I - u u^T / sv^2) in the point's plane, mapped by J = [[1, 0, -oy],
+                # [0, 1, ox]]
+                kxx = fac * (1.0 - ux * ux / (sv * sv))
+                kxy = -fac * ux * uy / (sv * sv)
+                kyy = fac * (1.0 - uy * uy / (sv * sv))
+                a11 += kxx
+                a12 += kxy
+                a22 += kyy
+                a13 += -oy[i] * kxx + ox[i] * kxy
+                a23 += -oy[i] * kxy + ox[i] * kyy
+                a33 += oy[i] * oy[i] * kxx - 2.0 * ox[i] * oy[i] * kxy + ox[i] * ox[i] * kyy
+            d1, d2, d3 = solve_sym3(a11, a12, a13, a22, a23, a33, -g1, -g2, -g3)
+            slope = g1 * d1 + g2 * d2 + g3 * d3
+            step = 1.0
+            for _ls in range(30):
+                nx, ny, nw = vx + step * d1, vy + step * d2, w + step * d3
+                e_new = 0.5 * (m * ((nx - pxv) ** 2 + (ny - pyv) ** 2) + inertia * (nw - pwv) ** 2)
+                for i in range(n_pts):
+                    ux = nx - nw * oy[i] - sx[i]
+                    uy = ny + nw * ox[i] - sy[i]
+                    e_new += h * mu2[i] * math.sqrt(ux * ux + uy * uy + v_eps2)
+                if e_new <= e_old + 1e-4 * step * slope:
+                    break
+                step *= 0.5
+            vx += step * d1
+            vy += step * d2
+            w += step * d3
+            e_old = e_new
+            change = abs(step) * (abs(d1) + abs(d2) + (abs(ox[0]) + abs(oy[0])) * abs(d3))
+            # converged, or a full Newton step this small: the next (quadratic) correction is
+            # about change^2 / v_eps, below 1e-4 v_eps
+            if change < (1e-2 if step == 1.0 else 1e-4) * math.sqrt(v_eps2):
+                break
+        fx = 0.0
+        fy = 0.0
+        mz = 0.0
+        for jj in range(2):
+            seg_out[k, S_FRIC_T_P + jj] = 0.0
+            seg_out[k, S_SLIDE_P + jj] = 0.0
+        for i in range(n_pts):
+            ux = vx - w * oy[i] - sx[i]
+            uy = vy + w * ox[i] - sy[i]
+            ffac = -mu2[i] / math.sqrt(ux * ux + uy * uy + v_eps2)
+            ffx, ffy = ffac * ux, ffac * uy
+            ux0 = vx0 - w0 * oy[i] - sx[i]
+            uy0 = vy0 + w0 * ox[i] - sy[i]
+            p_diss -= ffx * 0.5 * (ux + ux0) + ffy * 0.5 * (uy + uy0)
+            fx += ffx
+            fy += ffy
+            mz += ox[i] * ffy - oy[i] * ffx
+            dx, dy = dxs[i], dys[i]
+            tq = -(dx * ffy - dy * ffx)
+            if jp[i] == 0:
+                torque_p += tq
+            else:
+                torque_s += tq
+            r = math.sqrt(dx * dx + dy * dy)
+            seg_out[k, S_FRIC_T_P + jp[i]] += ffx * (-dy / r) + ffy * (dx / r)
+            seg_out[k, S_SLIDE_P + jp[i]] += 0.5 * (ux * (-dy / r) + uy * (dx / r))
+        f[3 * k] += fx
+        f[3 * k + 1] += fy
+        f[3 * k + 2] += mz
+    return p_diss, torque_p, torque_s, iters

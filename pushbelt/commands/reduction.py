@@ -59,13 +59,12 @@ def stable_step_of(case) -> float:
     """The model's stable-step estimate for this case (no integration)."""
     import warnings
 
-    from multibody.simulate import prepare, stable_step
+    from multibody.simulate import run_step
     from pushbelt.bind import belt_inputs
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        params, layout = prepare(belt_inputs(case))[:2]
-    return stable_step(params, layout)
+        return run_step(belt_inputs(case))[1]
 
 
 def step_for(case, safety: float = SAFETY) -> float:

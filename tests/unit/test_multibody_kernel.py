@@ -157,3 +157,82 @@ def test_only_the_wedge_loads_the_sheaves(ratio, n):
     assert float(np.abs(band_out[:, K.B_SADDLE_NORMAL]).sum()) > 1e3  # the band does press
     assert f[q.size - K.N_DRIVE + K.D_X_S] == pytest.approx(par[K.P_CLAMP_S], rel=1e-12)
     assert f[q.size - K.N_DRIVE + K.D_X_P] == pytest.approx(acc[K.A_CLAMP_P], rel=1e-12)
+
+
+def _friction_state(h):
+    """The default belt at t = 0 with sliding: every segment 0.02 m/s and 0.5 rad/s off its
+    start velocity (so the flanks and saddles slide a little), friction step h."""
+    case, params, layout, par, q, v, hint = _state()
+    par = par.copy()
+    par[K.P_FRICTION_STEP] = h
+    rng = np.random.default_rng(3)
+    n = params.n_segments
+    v = v.copy()
+    v[:3 * n] += rng.normal(0.0, 1.0, 3 * n) * np.tile([0.02, 0.02, 0.5], n)
+    return params, par, q, v, hint
+
+
+def test_implicit_friction_tends_to_the_explicit_law_as_the_step_vanishes():
+    """Friction with the end-of-step velocity (issue 13) is the explicit regularised Coulomb
+    law evaluated a step later: as h -> 0 the forces and the dissipated power agree."""
+    params, par, q, v, hint = _friction_state(0.0)
+    n, nb = params.n_segments, params.n_band_nodes
+    f0, acc0, seg0, band0 = (x.copy() for x in _eval(par, q, v, n, nb, hint))
+    for h, tol in ((1e-9, 2e-3), (1e-10, 2e-4)):
+        par[K.P_FRICTION_STEP] = h
+        f1, acc1, seg1, band1 = _eval(par, q, v, n, nb, hint)
+        scale = np.abs(f0).max()
+        assert np.abs(f1 - f0).max() < tol * scale
+        assert acc1[K.A_POWER_DISS] == pytest.approx(acc0[K.A_POWER_DISS], rel=tol)
+        assert acc1[K.A_TORQUE_BELT_P] == pytest.approx(acc0[K.A_TORQUE_BELT_P], rel=tol,
+                                                        abs=tol)
+
+
+def test_implicit_flank_friction_does_not_overshoot_at_a_large_step():
+    """At a step 5 x beyond the explicit friction limit the flank friction of each segment lowers
+    the friction potential sum 2 mu N sqrt(|u|^2 + v_eps^2) of its flank points from the
+    velocity predicted without it to the velocity the step ends with (backward Euler of the
+    gradient flow: no overshoot, so no instability), where the explicit law has h c / m > 10."""
+    h = 5e-5
+    params, par, q, v, hint = _friction_state(h)
+    n, nb = params.n_segments, params.n_band_nodes
+    par_nf = par.copy()
+    par_nf[K.P_MU] = 0.0
+    f_nf = _eval(par_nf, q, v, n, nb, hint)[0].copy()  # every force but the flank friction
+    buf = K.make_buffers(par, n, hint)
+    K.belt_forces(0.0, q, v, *buf)
+    f_all, scratch = buf.f, buf.scratch
+    mu, eps2 = par[K.P_MU], par[K.P_V_EPS] ** 2
+    fx_, fy_ = par[K.P_FLANK_X], par[K.P_FLANK_Y]
+    w_inv = np.array([1 / par[K.P_SEG_MASS], 1 / par[K.P_SEG_MASS], 1 / par[K.P_SEG_INERTIA]])
+    omega = (v[-K.N_DRIVE + K.D_THETA_P], v[-K.N_DRIVE + K.D_THETA_S])
+    centre = (0.0, par[K.P_CENTER_DISTANCE])
+    checked = 0
+    for k in range(n):
+        v0 = v[3 * k:3 * k + 3]
+        v_pred = v0 + h * w_inv * f_nf[3 * k:3 * k + 3]
+        v_end = v0 + h * w_inv * f_all[3 * k:3 * k + 3]
+        c, s = np.cos(q[3 * k + 2]), np.sin(q[3 * k + 2])
+
+        def potential(vel):
+            total = 0.0
+            for j in range(2):
+                for side in range(2):
+                    nf = scratch[k, K.SC_N_FLANK + 2 * j + side]
+                    if nf <= 0.0:
+                        continue
+                    a = fx_ if side == 0 else -fx_
+                    ox, oy = a * c - fy_ * s, a * s + fy_ * c
+                    dx, dy = q[3 * k] + ox - centre[j], q[3 * k + 1] + oy
+                    ux = vel[0] - vel[2] * oy + omega[j] * dy
+                    uy = vel[1] + vel[2] * ox - omega[j] * dx
+                    total += 2 * mu * nf * np.sqrt(ux * ux + uy * uy + eps2)
+            return total
+
+        if potential(v_pred) > 0.0:
+            checked += 1
+            assert potential(v_end) <= potential(v_pred) * (1 + 1e-9)
+    assert checked > n // 3  # the segments in both arcs
+    # the explicit law at this step: h c / m >> 2 for the pressed segments
+    rate = 2 * mu * scratch[:, K.SC_N_FLANK].max() / par[K.P_V_EPS] / par[K.P_SEG_MASS]
+    assert h * rate > 10.0
