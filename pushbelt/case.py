@@ -150,9 +150,11 @@ class ContactSection(Section):
         100.0, "chosen: per element saddle and band node, as the stiffness (parallel)",
         "N s/m", 0.0, 1e7)
     friction_velocity: float = param(
-        0.03, "measured: at 0.03 m/s halving the 1e-6 s step changes slip by 0.2 % (at 0.01 m/s "
-        "by 17 %: the regularised friction is the stiffest rate of the explicit step)", "m/s",
-        1e-5, 1.0)
+        0.003, "measured (issue 13; 60 segments, i = 1, 0.4 x the slip limit, friction taken "
+        "with the end-of-step velocity so v_eps no longer sets the step): slip 1.260 / 1.026 / "
+        "0.956 / 0.914 % at 0.03 / 0.01 / 0.003 / 0.001 m/s, so the regularisation's creep is "
+        "about 0.06 points of slip at 0.003 (below the 0.1 asked) and 0.35 at the former 0.03; "
+        "the cost per step is the same", "m/s", 1e-5, 1.0)
     band_damping_ratio: float = param(0.05, "DESIGN: about 5 % of critical per link", "", 0.0, 2.0)
 
 

@@ -28,18 +28,26 @@ def test_more_segments_or_more_clamping_run_at_the_chosen_step(overrides):
     assert abs(summary["power_balance_error"]) < 0.01  # a clean energy balance at that step
 
 
-@pytest.mark.parametrize("step, above", [(6.25e-7, True), (4.4e-7, False)],
-                         ids=["the former default 6.25e-7 s", "4.4e-7 s, under the estimate"])
-def test_a_given_step_too_large_for_48_kN_is_flagged_in_the_summary(step, above):
-    """The issue's example: 60 segments at 48 kN with the former fixed default step completes,
-    but its power balance misses by far more than 1 % (1e-6 s, the issue's step, now diverges at
-    once: the reduced belt's estimate is 8.7e-7 s). Even a step under the estimate, where the
-    friction regularisation's rate is close, misses it: the summary says so instead of passing
-    as clean."""
-    summary, meta = run(["operating.clamp_secondary=48000", f"solver.step_size={step!r}"])
-    assert summary["status"] == "complete" and summary["step_size"] == step
-    assert (step > meta["stable_step"]) == above
+def test_the_former_default_step_runs_clean_at_48_kN_with_the_implicit_friction():
+    """The issue's example: 60 segments at 48 kN with the former fixed default 6.25e-7 s missed
+    its power balance by 16 % while the friction was explicit (its rate mu N / (v_eps m) grows
+    with the clamping). Velocity Verlet now takes each contact's friction with its end-of-step
+    velocity: the same step is under the estimate and the balance closes."""
+    summary, meta = run(["operating.clamp_secondary=48000", "solver.step_size=6.25e-7"])
+    assert summary["status"] == "complete" and meta["friction_scheme"] == "implicit"
+    assert summary["step_size"] == 6.25e-7 < meta["stable_step"]
+    assert abs(summary["power_balance_error"]) < 0.01 and summary["warnings"] == []
+
+
+def test_a_step_too_large_for_explicit_friction_is_flagged_in_the_summary():
+    """A multi-stage scheme keeps the explicit friction law: RK44 at 48 kN and 4.4e-7 s is far
+    above the friction's limit (5.5e-8 s at v_eps = 0.003 m/s); the run completes, its power
+    balance misses by far more than 1 %, and the summary says both instead of passing as
+    clean."""
+    summary, meta = run(["operating.clamp_secondary=48000", "solver.step_size=4.4e-7",
+                         "solver.integrator=RK44"])
+    assert summary["status"] == "complete" and meta["friction_scheme"] == "explicit"
+    assert summary["step_size"] > meta["stable_step"]
     assert abs(summary["power_balance_error"]) > 0.01
     text = " ".join(summary["warnings"])
-    assert "power balance error" in text
-    assert ("above the estimated stable step" in text) == above
+    assert "power balance error" in text and "above the estimated stable step" in text
