@@ -72,6 +72,23 @@ def _down(x: float) -> str:
     return f"{math.floor(x / scale + 1e-9) * scale:.3g}"
 
 
+def _end_time_for_window(need: float, start, duration) -> float:
+    """The shortest end time T whose "auto" window is at least ``need``: the window is
+    min(0.4 T, 2/3 (T - ramp end)) (the two branches of the rule meet where the ramp ends at
+    0.4 T), so T >= need / 0.4 and, after an explicit ramp, T - s(T) - d >= 1.5 need, with the
+    auto start s(T) = min(0.02 s, 0.08 T)."""
+    t_share = need / WINDOW_SHARE
+    if duration == AUTO:  # the auto ramp ends at 0.4 T: the window is 0.4 T
+        return t_share
+    rest = need / AFTER_SHARE + duration  # T - s(T) must reach this
+    if start != AUTO:
+        return max(t_share, rest + start)
+    share = RAMP_END_SHARE / RAMP_START_DIVISOR  # s(T) = share x T while below START_TRANSIENT
+    t_early = rest / (1.0 - share)
+    return max(t_share, t_early if share * t_early <= START_TRANSIENT
+               else rest + START_TRANSIENT)
+
+
 def resolve_timing(operating, solver) -> Timing:
     """The ramp and window of a run from the [operating] and [solver] sections (see the module
     doc for the rule); raises CaseError naming a consistent choice when they do not fit."""
@@ -139,7 +156,7 @@ def resolve_timing(operating, solver) -> Timing:
         need = MIN_WINDOW_SAMPLES * solver.sample_period
         if window == AUTO:
             what = f"gives {w:g} s (the auto rule), fewer than"
-            longer = f"solver.end_time >= {_up(need / WINDOW_SHARE)} s"
+            longer = f"solver.end_time >= {_up(_end_time_for_window(need, start, duration))} s"
         else:
             what = "must hold at least"
             longer = f"solver.steady_window >= {_up(need)} s"

@@ -158,3 +158,17 @@ def test_auto_is_refused_where_a_key_has_no_rule(capsys):
     with pytest.raises(CaseError, match="did you mean 'steady_window'"):
         Case().with_({"solver.steady_windw": 0.1})
     assert math.isclose(Case().with_({"solver.steady_window": "auto"}).timing.steady_window, 0.1)
+
+
+def test_the_end_time_named_for_a_short_auto_window_after_an_explicit_ramp_is_enough():
+    """Found by the property test above: after an explicit ramp the auto window is 2/3 of the
+    time left, so the end time that gives it 10 samples is not window / 0.4; the one named
+    works, and 1 % less does not."""
+    data = {"solver.end_time": 0.002, "solver.sample_period": 1e-4,
+            "operating.load_ramp_duration": 0.001}
+    with pytest.raises(CaseError) as err:
+        Case().with_(data)
+    named = [v for k, _, v in _fixes(str(err.value)) if k == "solver.end_time"][0]
+    assert_run_phases(Case().with_({**data, "solver.end_time": named}))
+    with pytest.raises(CaseError, match="fewer than 10 samples"):
+        Case().with_({**data, "solver.end_time": 0.99 * named})
