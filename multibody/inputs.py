@@ -92,6 +92,15 @@ class ControlInputs:
     ratio: float                  # target geometric ratio i = R_s / R_p
     clamp_secondary: float        # F_s [N] (a clamping provider may replace it)
     ratio_control_gain: float     # primary sheave position controller stiffness [N/m]
+    # issue 14, ratio shifting: "ratio" holds the ratio throughout; "force" holds it up to
+    # release_time, then clamps the primary with clamp_primary [N], or with "auto": the
+    # equilibrium force measured over the hold's last equilibrium_interval [s] times
+    # (1 + primary_force_step); "hydraulic": the coupled circuit's schedule from release_time
+    primary_control: str = "ratio"
+    clamp_primary: float | str = "auto"
+    primary_force_step: float = 0.0
+    release_time: float = 0.0     # [s]; 0 under "ratio"
+    equilibrium_interval: float = 0.0  # [s]
 
 
 @dataclass(frozen=True)

@@ -122,7 +122,7 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
             "traction_secondary", "efficiency", "band_tension_max", "band_tension_min",
             "gap_max", "gap_total", "power_balance_error")
     if m.sum() < 2:
-        out.update({k: None for k in keys})
+        out.update({k: None for k in keys + SHIFT_KEYS})
         out["step_size"] = meta.get("step_size")
         out["warnings"] = run_warnings(meta, None, math.nan, 0)
         out["message"] = result.message or "the run stopped before the steady window"
@@ -170,6 +170,7 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
     out["warnings"] = run_warnings(meta, out["power_balance_error"], slip_drift(result, m),
                                    int(m.sum()))
     out.update(fluctuations(result, w_start, w_end, fluctuation))
+    out.update(shift_keys(result, m, out["thrust_ratio"]))
     if result.message:
         out["message"] = result.message
     return out
@@ -215,3 +216,36 @@ def fluctuations(result: BeltResult, start: float, end: float, fluctuation=None)
                 if fluctuation is not None:
                     out[f"p_{side}_fluctuation_bar"] = fluctuation(p)
     return out
+
+
+# summary keys of ratio shifting (issue 14): the geometric ratio at the window's start and end
+# and its mean rate d i / d t [1/s] (i = R_s / R_p), from a straight line fitted to the
+# recorded ratio over the window; and the thrust ratio F_p / F_s of the ratio-held equilibrium
+# the shift starts from (multibody.release: the mean forces over the equilibrium interval
+# before the release; a "ratio" run's own window mean)
+SHIFT_KEYS = ("ratio_start", "ratio_end", "ratio_rate", "thrust_ratio_equilibrium")
+
+
+def ratio_fit(time, ratio) -> tuple[float, float, float]:
+    """(start, end, slope) of the least-squares straight line through (time, ratio): its
+    values at the first and last time and its slope [1/s]; NaN with fewer than 2 samples or a
+    non-finite sample."""
+    t, r = np.asarray(time, dtype=float), np.asarray(ratio, dtype=float)
+    if len(t) < 2 or np.ptp(t) <= 0 or not (np.isfinite(t).all() and np.isfinite(r).all()):
+        return math.nan, math.nan, math.nan
+    slope, intercept = np.polyfit(t - t[0], r, 1)
+    return float(intercept), float(intercept + slope * (t[-1] - t[0])), float(slope)
+
+
+def shift_keys(result: BeltResult, mask, thrust_ratio) -> dict:
+    """The SHIFT_KEYS over the samples in ``mask``; ``thrust_ratio`` is the window's (used
+    as the equilibrium of a run without a release)."""
+    start, end, rate = ratio_fit(result.time[mask], result.series("ratio_geo")[mask])
+    f_p = result.meta.get("force_equilibrium_primary")
+    f_s = result.meta.get("force_equilibrium_secondary")
+    if f_p is not None and f_s is not None:  # a release: its equilibrium (NaN: not reached)
+        eq = f_p / f_s if f_s else math.nan
+    else:
+        eq = thrust_ratio
+    return {"ratio_start": start, "ratio_end": end, "ratio_rate": rate,
+            "thrust_ratio_equilibrium": eq}

@@ -318,8 +318,19 @@ def _kernel_parameters(inputs, params, layout, delta0) -> np.ndarray:
         ramp_duration=drive.load_ramp_duration, brake_omega=1.0,
         clamp_s=ctrl.clamp_secondary, ctrl_k=ctrl.ratio_control_gain,
         ctrl_i=ctrl.ratio_control_gain * 50.0, ratio_target=ctrl.ratio, ctrl_on=1.0,
+        **_release_parameters(ctrl),
         sheave_damping=pul.sheave_damping, max_penetration=max(20.0 * max(delta0), 2e-4),
         max_band_strain=0.01, max_speed=20.0 * layout.belt_speed + 50.0)
+
+
+def _release_parameters(ctrl) -> dict:
+    """The kernel's "force" control slots (issue 14): the release time and the force after it
+    (a number now; "auto" is set at the release by multibody.release.ReleaseWatch). None under
+    "ratio" or "hydraulic" control (the circuit releases the primary itself)."""
+    if ctrl.primary_control != "force":
+        return {}
+    force = 0.0 if ctrl.clamp_primary == "auto" else float(ctrl.clamp_primary)
+    return {"ctrl_release": ctrl.release_time, "clamp_p_set": force}
 
 
 def initial_coordinates(layout, drive0):
@@ -400,11 +411,18 @@ class _BeltRun:
             par[K.P_CTRL_ON] = 0.0
             par[K.P_CLAMP_P_EXT], par[K.P_CLAMP_S] = initial_forces
         self.params, self.layout, self.par = params, layout, par
+        self.inputs_control = inputs.control
         self.sol = sol = inputs.solver
         self.h = h
         self.progress, self.stop, self.clamping, self.checkpoint = (progress, stop, clamping,
                                                                     checkpoint)
         self.state = {}  # why and when the solve was stopped; the next coupling time
+        self.release = None  # "force" / "hydraulic" control: the equilibrium before the release
+        if inputs.control.primary_control != "ratio":
+            from multibody.release import ReleaseWatch
+
+            self.release = ReleaseWatch(inputs.control, self.state)
+        self.next_release = self.release.next_event if self.release is not None else math.inf
         n, nb = params.n_segments, params.n_band_nodes
         self.q0, self.v0 = initial_coordinates(layout, drive0)
         self.buf = K.make_buffers(par, n, _initial_hints(layout, nb))  # the run's kernel arrays
@@ -435,6 +453,9 @@ class _BeltRun:
     def evaluate(self, t, qa, qda):
         """Kernel, watchdog, recording, stop request and clamping coupling at one state."""
         buf, acc = self.buf, self.buf.acc
+        if t >= self.next_release:  # readings of the equilibrium before the release
+            self.release(t, acc, self.par)
+            self.next_release = self.release.next_event
         K.belt_forces(t, qa, qda, *buf)
         if acc[K.A_STATUS] != K.OK:  # before recording: keep only healthy samples
             self._stop_at(t, "diverged", "watchdog")
@@ -500,6 +521,8 @@ class _BeltRun:
         self.wall_before = float(resume.header.get("wall_time", 0.0))
         self.next_progress = resume.time
         self.meta["resumed_from"] = resume.time
+        if self.release is not None:  # the readings restored with the run's state
+            self.next_release = self.release.next_event
 
     def _require_step_boundaries(self) -> None:
         """Checkpoints exist only where the forces are set once per step (exit 2 otherwise)."""
@@ -545,6 +568,9 @@ class _BeltRun:
         acc = self.buf.acc
         self.meta["wall_time"] = self._wall()
         self.meta["force_calls"] = int(acc[K.A_CALLS])
+        self.meta["primary_control"] = self.inputs_control.primary_control
+        if self.release is not None:
+            self.meta.update(self.release.metadata())
         result = self.recorder.result(self.meta, status, message)
         if hasattr(self.clamping, "series"):
             result.extra.update({f"hydraulics_{k}": v

@@ -202,6 +202,29 @@ class OperatingSection(Section):
         AUTO, "auto: the ramp ends at 0.4 x solver.end_time (before a longer explicit window: at "
         "2/3 of the time before it)", "s", 0.0, 1e4, auto=True)
 
+    # ratio shifting (issue 14): what clamps the primary
+    primary_control: str = param(
+        "ratio", "'ratio': the controller holds operating.ratio throughout; 'force': it holds "
+        "the ratio until the load ramp has ended and over operating.equilibrium_interval after "
+        "it, then the primary is clamped by operating.clamp_primary and the belt shifts freely; "
+        "'hydraulic': the same hold, then hydraulics.schedule drives the spool (A / B / neutral; "
+        "needs hydraulics.enabled = true)", choices=("ratio", "force", "hydraulic"))
+    clamp_primary: float = param(
+        AUTO, "'force' control: the primary clamping force after the release; auto: the "
+        "equilibrium force F_eq (the mean primary force of the ratio-held belt over "
+        "operating.equilibrium_interval before the release, measured in the run) times "
+        "(1 + operating.primary_force_step), a step relative to the steady state without "
+        "knowing it in advance", "N", 0.0, 2e5, lo_open=True, auto=True)
+    primary_force_step: float = param(
+        0.0, "'force' control with operating.clamp_primary = auto: relative step of the primary "
+        "force from the equilibrium, F_p = F_eq (1 + step); the log imbalance of the shift law "
+        "is ln(1 + step)", "", -0.5, 1.0)
+    equilibrium_interval: float = param(
+        0.01, "chosen: 'force' and 'hydraulic' control hold the ratio this long after the load "
+        "ramp, at full load, and the mean primary and secondary forces over it are the "
+        "equilibrium the shift starts from (16 segment passings at 1600 rpm; the held primary "
+        "force fluctuates by about 0.5 % RMS)", "s", 0.0, 10.0, lo_open=True)
+
     @property
     def input_speed(self) -> float:
         return self.input_speed_rpm * RPM
@@ -264,6 +287,49 @@ class Case:
                             f"must be at most the physical count L / element_thickness = "
                             f"{self.physical_elements}")
         resolve_timing(o, self.solver)  # the ramp and the window fit the run, else CaseError
+        self._check_primary_control()
+
+    def _check_primary_control(self):
+        """Cross-key rules of operating.primary_control (issue 14): "hydraulic" needs the
+        circuit, "force" refuses it (the circuit would set the primary force the key sets), a
+        relative step needs clamp_primary = "auto", and the release (the load ramp's end plus
+        the equilibrium interval) comes before the steady window."""
+        o, h = self.operating, self.hydraulics
+        if o.primary_control == "hydraulic" and not h.enabled:
+            raise CaseError("operating.primary_control", o.primary_control,
+                            "'hydraulic' needs hydraulics.enabled = true (the circuit's spool "
+                            "schedule drives the primary cylinder); set hydraulics.enabled = "
+                            "true or operating.primary_control = 'force'")
+        if o.primary_control == "force" and h.enabled:
+            raise CaseError("operating.primary_control", o.primary_control,
+                            "'force' sets the primary force from operating.clamp_primary, but "
+                            "hydraulics.enabled = true lets the circuit set both forces; use "
+                            "operating.primary_control = 'hydraulic' or hydraulics.enabled = "
+                            "false")
+        if o.primary_force_step != 0.0 and o.clamp_primary != AUTO:
+            raise CaseError("operating.primary_force_step", o.primary_force_step,
+                            f"a step relative to the equilibrium force needs "
+                            f"operating.clamp_primary = 'auto' (it is {o.clamp_primary:g} N); "
+                            f"set one or the other")
+        if o.primary_control != "ratio":
+            t = self.timing
+            release = t.ramp_end + o.equilibrium_interval
+            if release >= t.window_start:
+                raise CaseError("operating.equilibrium_interval", o.equilibrium_interval,
+                                f"the release of '{o.primary_control}' control (the load ramp's "
+                                f"end {t.ramp_end:g} s plus this interval) must come before the "
+                                f"steady window starts at {t.window_start:g} s; set "
+                                f"operating.equilibrium_interval < "
+                                f"{t.window_start - t.ramp_end:.3g} s or a longer "
+                                f"solver.end_time")
+
+    @property
+    def release_time(self) -> float:
+        """When "force" / "hydraulic" control lets the ratio go [s]: the load ramp's end plus
+        operating.equilibrium_interval (0: never, under "ratio" control)."""
+        if self.operating.primary_control == "ratio":
+            return 0.0
+        return self.timing.ramp_end + self.operating.equilibrium_interval
 
     def _check_geometry_closes(self):
         from variator.geometry import geometry

@@ -5,7 +5,9 @@ driven by an induction motor through the primary shaft (ERRATA 25); the secondar
 shaft to the load inertia, braked by the load torque (ERRATA 26). The moveable sheaves carry the
 clamping forces: the secondary's prescribed (or from the coupled circuit), the primary's from a
 PI controller that holds the target geometric ratio from the sheave positions, as a real CVT's
-ratio valve does (holding the speed ratio would hide the slip).
+ratio valve does (holding the speed ratio would hide the slip). Under "force" control
+(operating.primary_control, issue 14) the controller holds the ratio only up to P_CTRL_RELEASE;
+from then on the primary is clamped by the constant P_CLAMP_P_SET and the belt is free to shift.
 """
 from __future__ import annotations
 
@@ -15,7 +17,8 @@ import numba
 
 from multibody.kernel.slots import (A_CLAMP_P_DES, A_CTRL_INT, A_T_LAST, D_THETA_L, D_THETA_M,
                                     D_THETA_P, D_THETA_S, P_BRAKE_OMEGA, P_CLAMP_P_EXT,
-                                    P_CLAMP_P_FF, P_CLAMP_S, P_CTRL_I, P_CTRL_K, P_CTRL_ON,
+                                    P_CLAMP_P_FF, P_CLAMP_P_SET, P_CLAMP_S, P_CTRL_I, P_CTRL_K,
+                                    P_CTRL_ON, P_CTRL_RELEASE,
                                     P_DELTA0_P, P_DRIVE_MOTOR, P_LOAD_TORQUE, P_MOTOR_SLOPE,
                                     P_OMEGA_SET, P_RAMP_DURATION, P_RAMP_START, P_RATIO_TARGET,
                                     P_RG0_P, P_SERVO_D, P_SERVO_K, P_SHAFT_D_P, P_SHAFT_D_S,
@@ -83,11 +86,20 @@ def chordal_radius(seg_len, rrun):
 
 
 @numba.njit(cache=True, inline="always")
+def released(t, par):
+    """True from the release time of "force" control on (P_CTRL_RELEASE > 0 and t at or past
+    it); a release time of 0 (the default of every parameter vector) means never: "ratio"
+    control throughout."""
+    return par[P_CTRL_RELEASE] > 0.0 and t >= par[P_CTRL_RELEASE]
+
+
+@numba.njit(cache=True, inline="always")
 def ratio_controller(t, x_p, seg_len, rrun_p, rrun_s, ta, par, acc):
     """PI position control of the primary sheave towards the target geometric ratio: the travel
     x_target that puts the primary's chordal radius at R_eff,s / i_target, error e = x_target -
     x_p, demanded force F_ff + k_p e + k_i int(e dt) (never pulling; stored in A_CLAMP_P_DES,
-    the integral in A_CTRL_INT). Returns the geometric ratio and the demanded force."""
+    the integral in A_CTRL_INT). Once :func:`released` the demand is P_CLAMP_P_SET and the
+    integral is frozen. Returns the geometric ratio and the demanded force."""
     half = 0.5 * seg_len
     reff_p = chordal_radius(seg_len, rrun_p)
     reff_s = chordal_radius(seg_len, rrun_s)
@@ -96,6 +108,9 @@ def ratio_controller(t, x_p, seg_len, rrun_p, rrun_s, ta, par, acc):
     rrun_p_target = half / math.tan(half / reff_p_target)
     x_target = (rrun_p_target + par[P_DELTA0_P] - par[P_RG0_P]) * 2.0 * ta
     err = x_target - x_p
+    if released(t, par):  # "force" control: the ratio is free, the primary force constant
+        acc[A_CLAMP_P_DES] = par[P_CLAMP_P_SET]
+        return ratio_geo, par[P_CLAMP_P_SET]
     dt = t - acc[A_T_LAST]
     if dt > 0.0:
         acc[A_CTRL_INT] += err * dt
