@@ -177,7 +177,29 @@ def thrust_ratio(ctx: RunContext) -> list:
                            series=(an.smooth["traction"][m], an.smooth["thrust"][m]),
                            points=[("steady window mean", [v["traction_secondary"]],
                                     [v["thrust_ratio"]])],
-                           no_load=no_load, measured=ctx.measured, friction=ctx.friction))]
+                           no_load=no_load, measured=ctx.measured, friction=ctx.friction)),
+            *_ratio_figure(ctx)]
+
+
+def _ratio_figure(ctx: RunContext) -> list:
+    """The ratio over time and the summary's ratio keys (issue 14, postproc.shifting)."""
+    from postproc.shifting import plot_ratio_time
+
+    run, summary = ctx.run, getattr(ctx.run, "summary", None) or {}
+    if "ratio_geo" not in run.scalars:
+        return []
+    w = (float(run.meta.get("window_start", ctx.an.window[0])),
+         float(run.meta.get("window_end", ctx.an.window[1])))
+    fit = (summary.get("ratio_start"), summary.get("ratio_end"))
+    fit = fit if all(isinstance(v, (int, float)) for v in fit) else None
+    control = run.meta.get("primary_control", "ratio")
+    return [f"- primary control '{control}': ratio {_f(summary.get('ratio_start'), '.6g')} -> "
+            f"{_f(summary.get('ratio_end'), '.6g')} over the window, d i / d t = "
+            f"{_f(summary.get('ratio_rate'), '.4g')} 1/s; equilibrium thrust ratio "
+            f"{_f(summary.get('thrust_ratio_equilibrium'))}", "",
+            Figure("ratio_time.png", "Geometric ratio over time",
+                   partial(plot_ratio_time, run.time, run.scalars["ratio_geo"], window=w,
+                           fit=fit, release_time=run.meta.get("release_time")))]
 
 
 def efficiency(ctx: RunContext) -> list:

@@ -359,6 +359,7 @@ def thrust_and_gaps(ctx: SweepContext) -> list:
     else:
         lines.append("- thrust ratio: no values in the table (the analytic sweep model leaves it "
                      "null)")
+    lines += _shift_figures(ctx)
     gp = ctx.curves(ctx.complete, "torque_secondary", partial(row_number, key="gap_total"), groups)
     if gp:
         lines.append(Figure("gap_load.png", "Total gap vs load", partial(
@@ -367,6 +368,25 @@ def thrust_and_gaps(ctx: SweepContext) -> list:
     else:
         lines.append("- total gap: no values in the table")
     return lines + [""]
+
+
+def _shift_figures(ctx: SweepContext) -> list:
+    """Issue 14 (postproc.shifting): the shift-rate map against the CMM law for a sweep over
+    the primary force step (and the speed), the equilibrium thrust ratio vs traction at
+    i = 0.8, 1, 2 beside the analytic one for a sweep over the load; each only when the sweep
+    has its axes."""
+    from postproc import shifting as SH
+
+    out = []
+    if SH.has_shift_axes(ctx.cols):
+        out.append(Figure("shift_rate_map.png", "Shift rate vs clamping-force imbalance",
+                          partial(SH.plot_shift_map, ctx.complete, ctx.base)))
+    if SH.has_equilibrium_axes(ctx.cols) and SH.equilibrium_points(ctx.complete):
+        out.append(Figure("thrust_ratio_equilibrium.png",
+                          "Equilibrium thrust ratio vs traction coefficient",
+                          partial(SH.plot_equilibrium_thrust, ctx.complete,
+                                  reference=ctx.reference, friction=ctx.mu_line)))
+    return out
 
 
 def point_comparison(ctx: SweepContext) -> list:
