@@ -129,8 +129,11 @@ def clamping_provider(case, inputs=None):
     inputs = belt_inputs(case) if inputs is None else inputs
     w_p = inputs.drive.input_speed
     g = inputs.geometry
+    shift = {}  # "hydraulic" control: the schedule drives the spool from the release on
+    if case.operating.primary_control == "hydraulic":
+        shift = {"schedule": hydraulic_scenario(case), "release_time": case.release_time}
     return HydraulicClamping(circuit_params(case.hydraulics), w_p, w_p / inputs.control.ratio,
-                             (g.wrap_primary, g.wrap_secondary))
+                             (g.wrap_primary, g.wrap_secondary), **shift)
 
 
 # --- the analytic operating point (variator) -------------------------------------------------

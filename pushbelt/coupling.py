@@ -8,7 +8,11 @@ which the kernel applies until the next call. The ratio controller's demanded pr
 drives the spool valve (supply edge when the primary needs more force, drain edge when less), as
 a CVT's ratio valve does. The run starts from the circuit's steady hold: the line and secondary
 at the relief-limited pressure with the spool in neutral, the primary at the pressure of the
-no-load thrust ratio.
+no-load thrust ratio. Under operating.primary_control = "hydraulic" (issue 14) the controller's
+demand drives the spool only until the release (the load ramp's end plus the equilibrium
+interval); from then on the case's schedule does, as on the rig: its spool position (A / B /
+neutral, reached at the valve's switching rate from where the spool is) and its pump speed at
+each belt time (the schedule's pulley speeds and sheave travel are the belt's own here).
 """
 from __future__ import annotations
 
@@ -20,10 +24,13 @@ class HydraulicClamping:
 
     def __init__(self, params, omega_primary: float, omega_secondary: float,
                  wraps: tuple[float, float], interval: float = 2e-5,
-                 spool_pressure_span: float = 2e5, settle_time: float = 0.5):
+                 spool_pressure_span: float = 2e5, settle_time: float = 0.5,
+                 schedule=None, release_time: float = 0.0):
         """params: hydraulics.CircuitParams (SI); speeds [rad/s]; wraps [rad] of the primary
         and secondary at the operating ratio; spool_pressure_span [Pa] of primary force error
-        (over the piston area) that opens the spool fully; settle_time [s] of the steady hold."""
+        (over the piston area) that opens the spool fully; settle_time [s] of the steady hold;
+        schedule (a hydraulics.Scenario, or None) drives spool and pump from release_time [s]
+        on ("hydraulic" control)."""
         from hydraulics.forces import clamping_pair
         from hydraulics.params import RPM
         from hydraulics.scenario import constant_scenario
@@ -47,12 +54,18 @@ class HydraulicClamping:
         self.spool_gain = 1.0 / (cp.area * spool_pressure_span)
         self.t_last = 0.0
         self.log: list[tuple] = []
+        self.schedule, self.release_time = schedule, float(release_time)
 
     def advance(self, t, sheave_positions, sheave_velocities, pulley_speeds,
                 demanded_primary_force):
-        """Set the spool from the primary force error, advance the circuit to t; the forces."""
-        error = demanded_primary_force - self._applied_primary
-        self.circuit.set_spool(float(np.clip(self.spool_gain * error, -1.0, 1.0)))
+        """Set the spool from the primary force error (from the release on: spool and pump
+        from the schedule), advance the circuit to t; the forces."""
+        if self.schedule is not None and t >= self.release_time:
+            self.circuit.set_spool(float(self.schedule.spool_opening(t)))
+            self.circuit.set_pump_speed(float(self.schedule.pump_speed_at(t)))
+        else:
+            error = demanded_primary_force - self._applied_primary
+            self.circuit.set_spool(float(np.clip(self.spool_gain * error, -1.0, 1.0)))
         dt = t - self.t_last
         if dt > 0.0:
             f_p, f_s = self.circuit.advance(dt, sheave_positions, sheave_velocities,
