@@ -222,8 +222,9 @@ class OperatingSection(Section):
     equilibrium_interval: float = param(
         0.01, "chosen: 'force' and 'hydraulic' control hold the ratio this long after the load "
         "ramp, at full load, and the mean primary and secondary forces over it are the "
-        "equilibrium the shift starts from (16 segment passings at 1600 rpm; the held primary "
-        "force fluctuates by about 0.5 % RMS)", "s", 0.0, 10.0, lo_open=True)
+        "equilibrium the shift starts from (measured, default run: the held primary force "
+        "wanders at the belt's loop frequency, about 10 Hz, and its 10 ms means by 0.3 %, "
+        "small against force steps of 10-30 %)", "s", 0.0, 10.0, lo_open=True)
 
     @property
     def input_speed(self) -> float:
