@@ -19,6 +19,8 @@ CONTRACT_AUTO_KEYS = {"solver.steady_window", "operating.load_ramp_start",
                       "operating.load_ramp_duration"}
 # solver.step_size is "auto" too (CONTRACT.md), resolved by the model, not by the timing rule
 CONTRACT_AUTO_STEP = {"solver.step_size"}
+# operating.clamp_primary is "auto" too: the equilibrium force measured in the run (issue 14)
+AUTO_IN_THE_RUN = {"operating.clamp_primary"}
 
 
 def assert_run_phases(case):
@@ -34,7 +36,7 @@ def assert_run_phases(case):
 def test_the_auto_keys_are_the_contract_ones_and_default_to_auto():
     auto = {k for k, v in ((f"{s}.{k}", v) for s, vals in Case().to_dict().items()
                            for k, v in vals.items()) if v == "auto"}
-    assert auto == CONTRACT_AUTO_KEYS | CONTRACT_AUTO_STEP
+    assert auto == CONTRACT_AUTO_KEYS | CONTRACT_AUTO_STEP | AUTO_IN_THE_RUN
     assert CONTRACT_AUTO_KEYS == set(TIMING_KEYS)
 
 
