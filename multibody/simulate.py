@@ -7,7 +7,8 @@ single force user function (with Velocity Verlet a pre-step function) calls the 
 kernel, records a sample when the sample time is reached, asks an optional clamping provider
 (multibody.clamping.ClampingProvider) for both clamping forces every coupling interval, and
 raises to stop the solver when the kernel's watchdog trips or a stop (SIGINT / SIGTERM) is
-requested; whatever was recorded up to then is kept.
+requested; whatever was recorded up to then is kept. Under "force" or "hydraulic" primary
+control (issue 14) it also reads the equilibrium before the release (multibody.release).
 """
 from __future__ import annotations
 
@@ -325,8 +326,8 @@ def _kernel_parameters(inputs, params, layout, delta0) -> np.ndarray:
 
 def _release_parameters(ctrl) -> dict:
     """The kernel's "force" control slots (issue 14): the release time and the force after it
-    (a number now; "auto" is set at the release by multibody.release.ReleaseWatch). None under
-    "ratio" or "hydraulic" control (the circuit releases the primary itself)."""
+    (a number now; "auto" is set at the release by multibody.release.ReleaseWatch). Nothing
+    under "ratio" or "hydraulic" control (there the circuit takes the primary over itself)."""
     if ctrl.primary_control != "force":
         return {}
     force = 0.0 if ctrl.clamp_primary == "auto" else float(ctrl.clamp_primary)

@@ -124,9 +124,10 @@ def ratio_controller(t, x_p, seg_len, rrun_p, rrun_s, ta, par, acc):
 @numba.njit(cache=True, inline="always")
 def sheave_clamping(f, par, i_xp, i_xs, xd_p, xd_s, clamp_p_des, p_diss):
     """Clamping forces on the moveable sheaves, less their damping: the primary's from the ratio
-    controller (P_CTRL_ON) or from the external provider (P_CLAMP_P_EXT, e.g. the coupled
-    circuit, whose spool the controller's demand drives), the secondary's P_CLAMP_S. Returns
-    the dissipation, both forces and their power on the sheaves."""
+    controller (P_CTRL_ON; after a "force" release its constant P_CLAMP_P_SET) or from the
+    external provider (P_CLAMP_P_EXT, e.g. the coupled circuit, whose spool the controller's
+    demand drives), the secondary's P_CLAMP_S. Returns the dissipation, both forces and their
+    power on the sheaves."""
     clamp_s = par[P_CLAMP_S]
     clamp_p = clamp_p_des if par[P_CTRL_ON] > 0.5 else par[P_CLAMP_P_EXT]
     f[i_xp] += clamp_p - par[P_SHEAVE_DAMPING] * xd_p
