@@ -71,7 +71,12 @@ def belt_inputs(case):
             secondary_shaft_damping=p.secondary_shaft_damping, load_torque=o.load_torque,
             load_ramp_start=o.load_ramp_start, load_ramp_duration=o.load_ramp_duration),
         control=mi.ControlInputs(ratio=o.ratio, clamp_secondary=o.clamp_secondary,
-                                 ratio_control_gain=p.ratio_control_gain),
+                                 ratio_control_gain=p.ratio_control_gain,
+                                 primary_control=o.primary_control,
+                                 clamp_primary=o.clamp_primary,
+                                 primary_force_step=o.primary_force_step,
+                                 release_time=case.release_time,
+                                 equilibrium_interval=o.equilibrium_interval),
         solver=mi.SolverInputs(end_time=s.end_time, step_size=s.step_size,
                                sample_period=s.sample_period, steady_window=s.steady_window,
                                integrator=s.integrator),
@@ -124,8 +129,11 @@ def clamping_provider(case, inputs=None):
     inputs = belt_inputs(case) if inputs is None else inputs
     w_p = inputs.drive.input_speed
     g = inputs.geometry
+    shift = {}  # "hydraulic" control: the schedule drives the spool from the release on
+    if case.operating.primary_control == "hydraulic":
+        shift = {"schedule": hydraulic_scenario(case), "release_time": case.release_time}
     return HydraulicClamping(circuit_params(case.hydraulics), w_p, w_p / inputs.control.ratio,
-                             (g.wrap_primary, g.wrap_secondary))
+                             (g.wrap_primary, g.wrap_secondary), **shift)
 
 
 # --- the analytic operating point (variator) -------------------------------------------------
