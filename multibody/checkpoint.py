@@ -44,7 +44,7 @@ FILE_NAME = "checkpoint"
 # kernel buffers saved and restored in place (names of the runner's bundle)
 BUFFERS = ("acc", "hint", "par", "accel", "fvec", "seg_out", "band_out", "scratch")
 # recorder arrays, saved up to the samples taken
-RECORDER_ARRAYS = ("time", "scalars", "pose", "vel", "seg", "band", "bandf")
+RECORDER_ARRAYS = ("time", "scalars", "pose", "vel", "seg", "band", "bandf", "deformation")
 
 
 class CheckpointError(ValueError):

@@ -65,6 +65,12 @@ class PulleyInputs:
     secondary_inertia: float      # [kg m^2]
     sheave_mass: float            # moveable sheave [kg]
     sheave_damping: float         # axial [N s/m]
+    # elastic sheaves (issue 14): defaults keep a construction without them rigid
+    sheave_deformation: str = "rigid"     # "rigid" or "elastic" (multibody.kernel.sheave)
+    tilt_compliance: tuple = (0.0, 0.0)   # (primary, secondary) half-angle per N m [rad/(N m)]
+    opening_compliance: tuple = (0.0, 0.0)  # (primary, secondary) per N m of F R [rad/(N m)]
+    deformation_damping: float = 0.05     # modal damping ratio of the deformation modes
+    sheave_rim_radius: float = 0.085      # thin-disc radius of the modal inertia [m]
 
 
 @dataclass(frozen=True)

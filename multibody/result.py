@@ -23,6 +23,9 @@ SCALARS = (
     "int_clamp_p", "int_clamp_s", "int_omega_p", "int_omega_s", "int_ratio_geo",
 )
 IX = {name: i for i, name in enumerate(SCALARS)}
+# BeltResult.extra key of the sheaves' deformation coordinates over time, (T, 6): e, a, b of the
+# primary then of the secondary (groove half-angle changes [rad], multibody.kernel.sheave)
+SHEAVE_SERIES = "sheave_deformation"
 
 
 @dataclass
@@ -123,6 +126,7 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
             "gap_max", "gap_total", "power_balance_error")
     if m.sum() < 2:
         out.update({k: None for k in keys})
+        out.update(dict.fromkeys(SPIRAL_KEYS))
         out["step_size"] = meta.get("step_size")
         out["warnings"] = run_warnings(meta, None, math.nan, 0)
         out["message"] = result.message or "the run stopped before the steady window"
@@ -170,8 +174,56 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
     out["warnings"] = run_warnings(meta, out["power_balance_error"], slip_drift(result, m),
                                    int(m.sum()))
     out.update(fluctuations(result, w_start, w_end, fluctuation))
+    out.update(spiral_running(result, m))
     if result.message:
         out["message"] = result.message
+    return out
+
+
+# spiral running (issue 14): CONTRACT.md's radius excursions and the extra measured Delta
+SPIRAL_KEYS = ("radius_excursion_primary", "radius_excursion_secondary", "sheave_delta_primary",
+               "sheave_delta_secondary")
+# a segment counts as "in the wrap" when both its flank points are in wedge contact and its
+# pitch point is more than this many segment pitch angles (l / R) inside both tangent points:
+# the segments at the transitions run in or out of the groove (their radius is the strand's,
+# not the wrap's), so rigid sheaves give an excursion of a few microns (the contact
+# penetration's variation along the wrap)
+WRAP_MARGIN_SEGMENTS = 1.0
+
+
+def wrap_radius_excursion(result: BeltResult, mask) -> tuple[float, float]:
+    """Window mean over the samples in ``mask`` of max - min of the running radius [m] (pitch
+    point to pulley centre) of the segments in each wrap (WRAP_MARGIN_SEGMENTS); (primary,
+    secondary), NaN where no sample has two such segments."""
+    from multibody.kernel.slots import S_WEDGE_P
+    from variator.sheave import radius_excursion
+
+    meta = result.meta
+    r_run = meta["r_running"]
+    cdist = meta["par"]["center_distance"]
+    pos = result.segment_pose[mask][:, :, :2].astype(float)
+    out = []
+    for j in range(2):
+        margin = WRAP_MARGIN_SEGMENTS * meta["segment_length"] / r_run[j]
+        loaded = result.segment_forces[mask][:, :, S_WEDGE_P + j] > 0.0
+        exc = radius_excursion(pos, j, r_run, cdist, margin, loaded)
+        out.append(float(np.nanmean(exc)) if np.isfinite(exc).any() else math.nan)
+    return out[0], out[1]
+
+
+def spiral_running(result: BeltResult, mask) -> dict:
+    """The SPIRAL_KEYS over the samples in ``mask``: the radius excursions
+    (:func:`wrap_radius_excursion`) and Sattler's Delta = 2 sqrt(a^2 + b^2) of each pulley's
+    tilt coordinates (window mean; 0 with rigid sheaves)."""
+    exc_p, exc_s = wrap_radius_excursion(result, mask)
+    out = {"radius_excursion_primary": exc_p, "radius_excursion_secondary": exc_s}
+    dfm = result.extra.get(SHEAVE_SERIES)
+    for j, side in enumerate(("primary", "secondary")):
+        if dfm is None or len(dfm) != len(result.time):
+            out[f"sheave_delta_{side}"] = 0.0
+            continue
+        a, b = dfm[mask][:, 3 * j + 1], dfm[mask][:, 3 * j + 2]
+        out[f"sheave_delta_{side}"] = float(np.mean(2.0 * np.hypot(a, b)))
     return out
 
 

@@ -26,7 +26,7 @@ from multibody import kernel as K
 from multibody.clamping import couple
 from multibody.layout import build_layout, effective_radius
 from multibody.parameters import BeltInputError, belt_parameters
-from multibody.result import IX, SCALARS, BeltResult
+from multibody.result import IX, SCALARS, SHEAVE_SERIES, BeltResult
 
 MIN_SEGMENTS_PER_WRAP = 8
 # A segment may stand for at most this many physical elements (r = L / (t N)): at 0.8 x the
@@ -119,16 +119,25 @@ def check_segment_count(inputs) -> None:
                              f"n_elements >= {n_red}")
 
 
-def step_limits(params, layout) -> tuple[float, float]:
+def step_limits(params, layout, sheave=None) -> tuple[float, float]:
     """The two parts of the explicit step limit: 2 / omega_max for the stiffest modes (band
-    chain on its saddle, face contacts, wedge), and 2 m / c for the friction regularisation
-    (a damper of rate c / m = mu N / (v_eps m))."""
+    chain on its saddle, face contacts, wedge; with elastic sheaves their deformation modes,
+    ``sheave`` = (largest modal stiffness [N m/rad], modal inertia [kg m^2]) from
+    :func:`sheave_modes`), and 2 m / c for the friction regularisation (a damper of rate
+    c / m = mu N / (v_eps m))."""
     k_band = params.band_axial_stiffness / layout.band_rest_length
     m_b, m_s = params.band_node_mass, params.segment_mass
     k_rad = 2.0 * params.wedge_stiffness * math.sin(params.half_wedge_angle) ** 2
     omegas = [math.sqrt((4.0 * k_band + params.saddle_stiffness) / m_b),
               2.0 * math.sqrt(2.0 * params.element_stiffness / m_s),
               math.sqrt(4.0 * k_rad / m_s)]
+    if sheave is not None and sheave[0] > 0.0:
+        # a deformation coordinate on its own spring and on every flank point of the belt
+        # (an upper bound: all 2 n points at the full lever), dD/dc = R_g / (sin a cos a)
+        alpha = params.half_wedge_angle
+        lever = max(layout.r_running) / (math.sin(alpha) * math.cos(alpha))
+        k_contact = 2.0 * params.n_segments * k_rad * lever ** 2
+        omegas.append(math.sqrt((sheave[0] + k_contact) / sheave[1]))
     # friction acts like a damper c = mu N / v_eps: explicit stability needs h c / m < 2; on the
     # smaller pulley a segment takes the radial load T l / R, a band node its share of it
     dphi = params.segment_length / min(layout.r_running)
@@ -180,8 +189,41 @@ def run_step(inputs) -> tuple[float, float]:
     (no Exudyn): for a caller that needs the step before the run (a checkpoint interval in
     steps, a benchmark)."""
     params, layout, _, _ = prepare(inputs)
-    limits = step_limits(params, layout)
+    limits = step_limits(params, layout, sheave_modes(inputs))
     return step_size_of(inputs.solver, limits), min(limits)
+
+
+def sheave_modes(inputs):
+    """(largest modal stiffness [N m/rad], modal inertia [kg m^2]) of the elastic sheaves'
+    deformation coordinates (variator.sheave), None for rigid sheaves."""
+    from variator import sheave as SH
+
+    pul = inputs.pulleys
+    if pul.sheave_deformation != "elastic":
+        return None
+    k = max(SH.modal_stiffness(c, pul.half_wedge_angle)
+            for c in (*pul.tilt_compliance, *pul.opening_compliance))
+    return k, SH.modal_inertia(pul.sheave_mass, pul.sheave_rim_radius, pul.half_wedge_angle)
+
+
+def _sheave_parameters(inputs) -> dict:
+    """The kernel's elastic-sheave slots (multibody.kernel.sheave): flag, modal stiffness
+    K = 2 / (c cos^2 alpha) and damping 2 zeta sqrt(K J) per pulley and mode (variator.sheave);
+    all 0 for rigid sheaves."""
+    from variator import sheave as SH
+
+    pul = inputs.pulleys
+    if pul.sheave_deformation != "elastic":
+        return {}
+    alpha = pul.half_wedge_angle
+    inertia = SH.modal_inertia(pul.sheave_mass, pul.sheave_rim_radius, alpha)
+    out = {"sheave_elastic": 1.0}
+    for j, side in enumerate("ps"):
+        for mode, comp in (("open", pul.opening_compliance[j]), ("tilt", pul.tilt_compliance[j])):
+            k = SH.modal_stiffness(comp, alpha)
+            out[f"k_{mode}_{side}"] = k
+            out[f"c_{mode}_{side}"] = SH.modal_damping(k, inertia, pul.deformation_damping)
+    return out
 
 
 def _initial_penetration(params, layout):
@@ -217,6 +259,8 @@ class _Recorder:
         self.bandf = np.zeros((n_samples, nb, len(K.BAND_COLS)), np.float32)
         self.n, self.nb = n, nb
         self.masses = masses
+        self.rigid = len(masses) - (K.N_DRIVE - K.N_RIGID_DRIVE)  # coordinates before the sheaves'
+        self.deformation = np.zeros((n_samples, K.N_DRIVE - K.N_RIGID_DRIVE))
 
     def record(self, t, q, qd, acc, seg_out, band_out):
         i = self.count
@@ -231,7 +275,7 @@ class _Recorder:
         self.bandf[i] = band_out
         d = 3 * n + 2 * nb
         row = self.scalars[i]
-        row[IX["theta_p"]:IX["theta_l"] + 1] = q[d:d + K.N_DRIVE]
+        row[IX["theta_p"]:IX["theta_l"] + 1] = q[d:d + K.N_RIGID_DRIVE]
         row[IX["omega_p"]], row[IX["omega_s"]] = qd[d + K.D_THETA_P], qd[d + K.D_THETA_S]
         row[IX["v_p"]], row[IX["v_s"]] = qd[d + K.D_X_P], qd[d + K.D_X_S]
         row[IX["omega_m"]], row[IX["omega_l"]] = qd[d + K.D_THETA_M], qd[d + K.D_THETA_L]
@@ -243,7 +287,11 @@ class _Recorder:
                      "int_clamp_p", "int_clamp_s", "int_omega_p", "int_omega_s",
                      "int_ratio_geo"):
             row[IX[name]] = acc[K.A[name]]
-        row[IX["kinetic"]] = 0.5 * float(np.dot(self.masses, qd * qd))
+        # the rigid model's coordinates, then the sheaves' deformation (0 with rigid sheaves)
+        r = self.rigid
+        row[IX["kinetic"]] = 0.5 * (float(np.dot(self.masses[:r], qd[:r] * qd[:r]))
+                                    + float(np.dot(self.masses[r:], qd[r:] * qd[r:])))
+        self.deformation[i] = q[d + K.N_RIGID_DRIVE:d + K.N_DRIVE]
         self.count += 1
         self.next_time = self.count * self.period - self.tolerance
 
@@ -253,7 +301,8 @@ class _Recorder:
                           segment_pose=self.pose[:c].copy(), segment_velocity=self.vel[:c].copy(),
                           segment_forces=self.seg[:c].copy(), band_position=self.band[:c].copy(),
                           band_forces=self.bandf[:c].copy(), meta=meta, status=status,
-                          message=message)
+                          message=message,
+                          extra={SHEAVE_SERIES: self.deformation[:c].copy()})
 
 
 @contextlib.contextmanager
@@ -282,8 +331,9 @@ def prepare(inputs):
     delta0 = _initial_penetration(params, layout)
     par = _kernel_parameters(inputs, params, layout, delta0)
     w_p, w_s = layout.omega
-    q_drive = np.zeros(6)
-    v_drive = np.array([w_p, w_s, 0.0, 0.0, w_p, w_s])
+    q_drive = np.zeros(K.N_DRIVE)  # the sheaves' deformation coordinates start undeformed
+    v_drive = np.zeros(K.N_DRIVE)
+    v_drive[:K.N_RIGID_DRIVE] = [w_p, w_s, 0.0, 0.0, w_p, w_s]
     q0, v0 = initial_coordinates(layout, (q_drive, v_drive))
     _equilibrate(params, layout, par, q0, v0, _initial_hints(layout, params.n_band_nodes),
                  ctrl.clamp_secondary)
@@ -319,7 +369,8 @@ def _kernel_parameters(inputs, params, layout, delta0) -> np.ndarray:
         clamp_s=ctrl.clamp_secondary, ctrl_k=ctrl.ratio_control_gain,
         ctrl_i=ctrl.ratio_control_gain * 50.0, ratio_target=ctrl.ratio, ctrl_on=1.0,
         sheave_damping=pul.sheave_damping, max_penetration=max(20.0 * max(delta0), 2e-4),
-        max_band_strain=0.01, max_speed=20.0 * layout.belt_speed + 50.0)
+        max_band_strain=0.01, max_speed=20.0 * layout.belt_speed + 50.0,
+        **_sheave_parameters(inputs))
 
 
 def initial_coordinates(layout, drive0):
@@ -393,7 +444,7 @@ class _BeltRun:
             inputs = dataclasses.replace(inputs, control=dataclasses.replace(
                 inputs.control, clamp_secondary=float(initial_forces[1])))
         params, layout, par, drive0 = prepare(inputs)
-        limits = step_limits(params, layout)
+        limits = step_limits(params, layout, sheave_modes(inputs))
         h = step_size_of(inputs.solver, limits)  # "auto": from the model's estimate
         _warn_above_stable_step(h, limits)
         if initial_forces is not None:  # a circuit sets both forces
@@ -607,9 +658,13 @@ def _divergence_message(acc, t_stop, reason, err, h, params, layout, band_out, h
 
 def drive_inertias(inputs) -> dict:
     """Inertias of the drive coordinates (multibody.system.add_bodies)."""
+    from variator.sheave import modal_inertia
+
     pul, drive = inputs.pulleys, inputs.drive
     return {"primary": pul.primary_inertia, "secondary": pul.secondary_inertia,
-            "sheave": pul.sheave_mass, "motor": drive.motor_inertia, "load": drive.load_inertia}
+            "sheave": pul.sheave_mass, "motor": drive.motor_inertia, "load": drive.load_inertia,
+            "deformation": modal_inertia(pul.sheave_mass, pul.sheave_rim_radius,
+                                         pul.half_wedge_angle)}
 
 
 def step_warning(h: float, limit: float, auto: float) -> str:

@@ -37,10 +37,11 @@ class BeltSystem:
 
 def add_bodies(mbs, layout, params, inertias: dict, initial_state: tuple):
     """Add every node and body of the belt at the layout's initial state, in the kernel's
-    coordinate order: segments, band nodes, then theta_p, theta_s, x_p, x_s, theta_m, theta_l.
+    coordinate order: segments, band nodes, then theta_p, theta_s, x_p, x_s, theta_m, theta_l
+    and the sheaves' deformation (e, a, b of the primary, then of the secondary).
 
-    inertias: primary, secondary, sheave (mass), motor, load. initial_state: (q0, v0) of the six
-    drive coordinates. Returns (nodes, segment bodies, band nodes, diagonal mass of every
+    inertias: primary, secondary, sheave (mass), motor, load, deformation (modal inertia).
+    initial_state: (q0, v0) of the twelve drive coordinates. Returns (nodes, segment bodies, band nodes, diagonal mass of every
     coordinate)."""
     nodes, segment_bodies, band_nodes, masses = [], [], [], []
     for pose, vel in zip(layout.segment_pose, layout.segment_velocity):
@@ -60,9 +61,12 @@ def add_bodies(mbs, layout, params, inertias: dict, initial_state: tuple):
         band_nodes.append(node)
         masses += [params.band_node_mass, params.band_node_mass]
     q0, v0 = initial_state
+    # then the six deformation coordinates of the sheaves (e, a, b per pulley, half-angle
+    # changes, multibody.kernel.sheave) on their modal inertia: at rest and unforced when rigid
     drive = (("rot", inertias["primary"]), ("rot", inertias["secondary"]),
              ("lin", inertias["sheave"]), ("lin", inertias["sheave"]),
-             ("rot", inertias["motor"]), ("rot", inertias["load"]))
+             ("rot", inertias["motor"]), ("rot", inertias["load"]),
+             *[("rot", inertias["deformation"])] * 6)
     for (kind, value), qi, vi in zip(drive, q0, v0):
         node = mbs.AddNode(Node1D(referenceCoordinates=[0.0], initialCoordinates=[float(qi)],
                                   initialVelocities=[float(vi)]))

@@ -61,7 +61,11 @@ def belt_inputs(case):
             center_distance=v.center_distance, belt_length=v.belt_length,
             half_wedge_angle=v.half_wedge_angle, primary_inertia=p.primary_inertia,
             secondary_inertia=p.secondary_inertia, sheave_mass=p.sheave_mass,
-            sheave_damping=p.sheave_damping),
+            sheave_damping=p.sheave_damping, sheave_deformation=p.sheave_deformation,
+            tilt_compliance=(p.primary_tilt_compliance, p.secondary_tilt_compliance),
+            opening_compliance=(p.primary_opening_compliance, p.secondary_opening_compliance),
+            deformation_damping=p.sheave_deformation_damping,
+            sheave_rim_radius=v.sheave_rim_radius),
         drive=mi.DriveInputs(
             motor=o.drive == "motor", input_speed=o.input_speed, motor_inertia=p.motor_inertia,
             motor_speed_slope=p.motor_speed_slope, load_inertia=p.load_inertia,

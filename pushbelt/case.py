@@ -156,6 +156,10 @@ class ContactSection(Section):
     band_damping_ratio: float = param(0.05, "DESIGN: about 5 % of critical per link", "", 0.0, 2.0)
 
 
+# Sattler's Delta = 1e-3 rad at 20 kN, i = 1 on the default pulleys (see primary_tilt_compliance)
+TILT_COMPLIANCE = 7.3e-7
+
+
 @dataclass(frozen=True)
 class PulleysSection(Section):
     name = "pulleys"
@@ -181,6 +185,30 @@ class PulleysSection(Section):
     secondary_shaft_stiffness: float = param(
         2e4, "chosen: coupling secondary-brake", "N m/rad", 1.0, 1e9)
     secondary_shaft_damping: float = param(5.0, "chosen", "N m s/rad", 0.0, 1e6)
+    # elastic sheaves (issue 14; multibody.kernel.sheave, variator.sheave)
+    sheave_deformation: str = param(
+        "rigid", "'rigid': the grooves keep their shape; 'elastic': each groove opens and tilts "
+        "under the element forces (spiral running, Sattler 1999)", choices=("rigid", "elastic"))
+    primary_tilt_compliance: float = param(
+        TILT_COMPLIANCE, "Sattler 1999 / Carbone, Mangialardi, Bonsen, Tursi, Veenhuizen, MMT 42 "
+        "(2007): Delta = 1e-3 rad at 20 kN, i = 1 (TU/e rig; their D = [1 + 0.02 (F_s/kN - 20)] "
+        "1e-3 rad); half-angle per moment of one sheave's axial load, c = (Delta/2) / M with "
+        "M = F R sin(psi/2)/(psi/2) = 20 kN x 53.79 mm x 2/pi = 684.9 N m (psi = pi at i = 1): "
+        "c = 5e-4 / 684.9 = 7.30e-7", "rad/(N m)", 0.0, 1e-5)
+    secondary_tilt_compliance: float = param(
+        TILT_COMPLIANCE, "as pulleys.primary_tilt_compliance (the rig's pulleys alike)",
+        "rad/(N m)", 0.0, 1e-5)
+    primary_opening_compliance: float = param(
+        0.0, "no sourced value: Sattler's beta(theta) = beta_0 + (Delta/2) sin(...) has no "
+        "load-dependent uniform part (beta_0 is variator.half_wedge_angle_deg); 0 holds the "
+        "uniform opening at 0 (a uniform half-angle change per N m of F R otherwise)",
+        "rad/(N m)", 0.0, 1e-5)
+    secondary_opening_compliance: float = param(
+        0.0, "as pulleys.primary_opening_compliance", "rad/(N m)", 0.0, 1e-5)
+    sheave_deformation_damping: float = param(
+        0.05, "chosen: modal damping ratio of the sheave deformation modes (bolted steel "
+        "structure, a few per cent of critical); modal inertia of both sheaves as thin discs "
+        "(pulleys.sheave_mass, variator.sheave_rim_radius)", "", 0.0, 2.0)
 
 
 @dataclass(frozen=True)

@@ -18,12 +18,13 @@ from multibody.kernel.bookkeeping import (advance_integrals, latch_status, store
 from multibody.kernel.drive import (primary_drive, ratio_controller, secondary_load,
                                     sheave_clamping)
 from multibody.kernel.faces import face_forces
-from multibody.kernel.slots import (D_THETA_P, D_THETA_S, D_X_P, D_X_S, OK,
+from multibody.kernel.sheave import sheave_elasticity
+from multibody.kernel.slots import (D_OPEN_P, D_OPEN_S, D_THETA_P, D_THETA_S, D_X_P, D_X_S, OK,
                                     P_ALPHA, P_BAND_H, P_BLEND, P_C_BAND, P_C_E, P_C_SAD, P_C_W,
                                     P_CENTER_DISTANCE, P_DELTA0_P, P_DELTA0_S, P_EAR_CLEAR,
                                     P_FACE_H, P_FLANK_X, P_FLANK_Y, P_K_BAND, P_K_E, P_K_SAD,
                                     P_K_W, P_L0_BAND, P_MU, P_MU_B, P_RG0_P, P_RG0_S, P_SEG_LEN,
-                                    P_V_EPS)
+                                    P_SHEAVE_ELASTIC, P_V_EPS)
 from multibody.kernel.wedge import Pulley, WedgeLaw, groove, tangent_directions, wedge_forces
 
 RAMP_PEN = 1e-6  # m: contact damping fades in over the first micrometre of penetration
@@ -54,7 +55,7 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
     cdist = par[P_CENTER_DISTANCE]
     wedge_law = WedgeLaw(par[P_FLANK_X], par[P_FLANK_Y], sa, ta,
                          2.0 * par[P_K_W] * sa * sa, 2.0 * par[P_C_W] * sa * sa,
-                         par[P_MU], v_eps2, RAMP_PEN)
+                         par[P_MU], v_eps2, RAMP_PEN, 1.0 / (sa * math.cos(alpha)))
     saddle_law = SaddleLaw(half, par[P_BLEND], par[P_BAND_H], par[P_EAR_CLEAR], par[P_K_SAD],
                            par[P_C_SAD], par[P_MU_B], v_eps2, RAMP_PEN)
 
@@ -64,10 +65,15 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
     rrun = (rrun_p, rrun_s)
     cx = (0.0, cdist)
     in_x, in_y, out_x, out_y = tangent_directions(rrun_p, rrun_s, cdist)
+    # elastic sheaves: each groove's half-angle change (multibody.kernel.sheave)
+    elastic = par[P_SHEAVE_ELASTIC] != 0.0
+    i_dp, i_ds = ip + D_OPEN_P, ip + D_OPEN_S
     primary = Pulley(i_xp, 0.0, rg_p, rgd_p, qd[ip + D_THETA_P],
-                     in_x[0], in_y[0], out_x[0], out_y[0])
+                     in_x[0], in_y[0], out_x[0], out_y[0], i_dp, elastic,
+                     q[i_dp], q[i_dp + 1], q[i_dp + 2], qd[i_dp], qd[i_dp + 1], qd[i_dp + 2])
     secondary = Pulley(i_xs, cdist, rg_s, rgd_s, qd[ip + D_THETA_S],
-                       in_x[1], in_y[1], out_x[1], out_y[1])
+                       in_x[1], in_y[1], out_x[1], out_y[1], i_ds, elastic,
+                       q[i_ds], q[i_ds + 1], q[i_ds + 2], qd[i_ds], qd[i_ds + 1], qd[i_ds + 2])
 
     potential = 0.0
     p_diss = 0.0
@@ -98,6 +104,8 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
         q, qd, f, hint, band_out, scratch, ib, saddle_law, potential, p_diss, worst_pen,
         worst_idx, worst_kind)
     crown_forces(f, scratch)
+    if elastic:  # the sheaves' own springs and dampers; held coordinates stay at 0
+        potential, p_diss = sheave_elasticity(q, qd, f, par, ip, potential, p_diss)
 
     # drive, shafts and load: the belt's friction torques act on the pulleys
     f[ip + D_THETA_P] += torque_belt_p

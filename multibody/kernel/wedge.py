@@ -7,6 +7,11 @@ penetration d gives a normal force N = k_w sin(alpha) d per flank, a radial push
 and an axial reaction on the moveable sheave; regularised Coulomb friction 2 mu N acts against
 the in-plane sliding velocity relative to the sheave surface omega x r. Near a tangent point the
 reference offsets shift along the strand (:func:`reference_shift`).
+
+Elastic sheaves (issue 14, multibody.kernel.sheave): R_g is scaled by 1 - delta_beta(phi) /
+(sin alpha cos alpha) at the polar angle phi of the segment's pitch point, so the energy also
+depends on phi (a tangential force on the pitch point) and on the deformation coordinates
+(their generalised forces); the pattern is static in space, so it puts no torque on the pulley.
 """
 from __future__ import annotations
 
@@ -16,6 +21,7 @@ from typing import NamedTuple
 import numba
 
 from multibody.kernel.penalty import penalty, point_velocity
+from multibody.kernel.sheave import groove_scale
 from multibody.kernel.slots import (BAD_NUMBER, KIND_WEDGE, S_FRIC_T_P, S_FRIC_T_S, S_SLIDE_P,
                                     S_SLIDE_S, S_WEDGE_P, S_WEDGE_S, SC_COS, SC_SIN)
 from variator.geometry import scalar_strand_angle
@@ -36,6 +42,7 @@ class WedgeLaw(NamedTuple):
     mu: float
     v_eps2: float    # squared friction regularisation velocity [m^2/s^2]
     ramp_pen: float  # damping fade-in penetration [m]
+    s_def: float     # 1 / (sin(alpha) cos(alpha)): reference radius drop per half-angle change
 
 
 class Pulley(NamedTuple):
@@ -50,6 +57,14 @@ class Pulley(NamedTuple):
     in_y: float
     out_x: float     # unit vector from the centre to the exit tangent point
     out_y: float
+    i_def: int       # index of its first deformation coordinate (e, then a, b) in q
+    elastic: bool    # elastic sheaves: the groove follows (e, a, b) (multibody.kernel.sheave)
+    e: float         # groove half-angle change delta_beta = e + a cos(phi) + b sin(phi) [rad]
+    a: float
+    b: float
+    ed: float        # their rates [rad/s]
+    ad: float
+    bd: float
 
 
 @numba.njit(cache=True, inline="always")
@@ -143,14 +158,16 @@ def sheave_friction(pvx, pvy, dx, dy, omega, n_flank, mu, v_eps2):
 
 @numba.njit(cache=True, inline="always")
 def wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, fsheave, pul, law,
-                    potential, p_diss, torque, axial, worst_pen, worst_idx, worst_kind):
+                    potential, p_diss, torque, axial, worst_pen, worst_idx, worst_kind,
+                    fe, fa, fb):
     """Both flank points of segment k (pitch point (x, y), direction (c, s), velocity
     (vx, vy, w)) on one pulley. (fx, fy, mz): the force and moment on the segment so far,
     fsheave: the force on the pulley's sheave travel so far; returns them with this contact's
     share (the wedge forces, the conservative reference-shift force, the axial reaction), the
     segment's wedge columns (normal force, tangential friction, sliding speed) and the running
     sums (potential, dissipation, friction torque on the pulley, axial reaction, deepest
-    penetration) updated. Scalars only: an array handed to an inlined helper in a loop costs
+    penetration) updated, and the generalised forces (fe, fa, fb) on the pulley's deformation
+    coordinates (elastic sheaves). Scalars only: an array handed to an inlined helper in a loop costs
     a reference count per call."""
     dref = pul.rg - law.fy
     pdx, pdy = x - pul.cx, y
@@ -160,12 +177,20 @@ def wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, fsheave, pul, law,
     slide = 0.0
     if rp > dref + law.fx + law.fy + 1e-3:  # too far out for any flank point to touch
         return (fx, fy, mz, fsheave, nsum, ftsum, slide, potential, p_diss, torque, axial,
-                worst_pen, worst_idx, worst_kind)
+                worst_pen, worst_idx, worst_kind, fe, fa, fb)
     ex_, ey_ = pdx / rp, pdy / rp
+    rgd = pul.rgd
+    scale = 1.0
+    dscale_dphi = 0.0
+    if pul.elastic:  # the deformed groove at P's polar angle (multibody.kernel.sheave)
+        scale, dscale, dscale_dphi = groove_scale(pul.e, pul.a, pul.b, pul.ed, pul.ad, pul.bd,
+                                                  ex_, ey_, law.s_def)
+        dref = pul.rg * scale - law.fy
+        rgd = pul.rgd * scale + pul.rg * dscale
     shift, dshift = reference_shift(ex_, ey_, pul, dref, law.fx)
     for side in range(2):
         a = law.fx if side == 0 else -law.fx
-        e_ref, r_ref, dr_ref, dref_dx = flank_reference(a, shift, dref, pul.rgd, law.ta)
+        e_ref, r_ref, dr_ref, dref_dx = flank_reference(a, shift, dref, rgd, law.ta)
         # point = P + a t - fy u
         ox = a * c - law.fy * s
         oy = a * s + law.fy * c
@@ -195,6 +220,19 @@ def wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, fsheave, pul, law,
             gth = -f_el * (e_ref / r_ref) * dshift / rp
             fx += -gth * ey_
             fy += gth * ex_
+        if pul.elastic:
+            # dr_ref / dD (through D and shift = D tan(gamma)); D = R_g scale - y_F
+            g_d = (dref + e_ref * shift / dref) / r_ref
+            dref_dx *= scale  # dD/dx = scale / (2 tan alpha)
+            # deformation coordinates: -dV/dc = -f dr_ref/dc, dD/de = -R_g s_def
+            fc = f_rad * g_d * pul.rg * law.s_def
+            fe += fc
+            fa += fc * ex_
+            fb += fc * ey_
+            # the groove varies with P's polar angle: tangential -f_el dr_ref/dphi / rp
+            gth = -f_el * g_d * pul.rg * dscale_dphi / rp
+            fx += -gth * ey_
+            fy += gth * ex_
         # reaction: friction torque on the pulley, axial force on the moveable sheave
         torque += -(dx * ffy - dy * ffx)
         fsheave -= f_rad * dref_dx
@@ -207,7 +245,7 @@ def wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, fsheave, pul, law,
             worst_idx = k
             worst_kind = KIND_WEDGE
     return (fx, fy, mz, fsheave, nsum, ftsum, 0.5 * slide, potential, p_diss, torque, axial,
-            worst_pen, worst_idx, worst_kind)
+            worst_pen, worst_idx, worst_kind, fe, fa, fb)
 
 
 @numba.njit(cache=True, inline="always")
@@ -220,6 +258,8 @@ def wedge_forces(q, qd, f, seg_out, scratch, primary, secondary, law, potential,
     torque_s = 0.0
     axial_p = 0.0
     axial_s = 0.0
+    fe_p, fa_p, fb_p = 0.0, 0.0, 0.0  # on the deformation coordinates (elastic sheaves)
+    fe_s, fa_s, fb_s = 0.0, 0.0, 0.0
     for k in range(scratch.shape[0]):
         x, y, th = q[3 * k], q[3 * k + 1], q[3 * k + 2]
         vx, vy, w = qd[3 * k], qd[3 * k + 1], qd[3 * k + 2]
@@ -230,14 +270,22 @@ def wedge_forces(q, qd, f, seg_out, scratch, primary, secondary, law, potential,
         fx, fy, mz = f[3 * k], f[3 * k + 1], f[3 * k + 2]
         (fx, fy, mz, f[primary.i_x], seg_out[k, S_WEDGE_P], seg_out[k, S_FRIC_T_P],
          seg_out[k, S_SLIDE_P], potential, p_diss, torque_p, axial_p, worst_pen, worst_idx,
-         worst_kind) = wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, f[primary.i_x],
-                                       primary, law, potential, p_diss, torque_p, axial_p,
-                                       worst_pen, worst_idx, worst_kind)
+         worst_kind, fe_p, fa_p, fb_p) = wedge_on_pulley(
+            k, x, y, vx, vy, w, c, s, fx, fy, mz, f[primary.i_x], primary, law, potential,
+            p_diss, torque_p, axial_p, worst_pen, worst_idx, worst_kind, fe_p, fa_p, fb_p)
         (fx, fy, mz, f[secondary.i_x], seg_out[k, S_WEDGE_S], seg_out[k, S_FRIC_T_S],
          seg_out[k, S_SLIDE_S], potential, p_diss, torque_s, axial_s, worst_pen, worst_idx,
-         worst_kind) = wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, f[secondary.i_x],
-                                       secondary, law, potential, p_diss, torque_s, axial_s,
-                                       worst_pen, worst_idx, worst_kind)
+         worst_kind, fe_s, fa_s, fb_s) = wedge_on_pulley(
+            k, x, y, vx, vy, w, c, s, fx, fy, mz, f[secondary.i_x], secondary, law, potential,
+            p_diss, torque_s, axial_s, worst_pen, worst_idx, worst_kind, fe_s, fa_s, fb_s)
         f[3 * k], f[3 * k + 1], f[3 * k + 2] = fx, fy, mz
+    if primary.elastic:  # the wedge's share of the deformation coordinates' forces
+        f[primary.i_def] += fe_p
+        f[primary.i_def + 1] += fa_p
+        f[primary.i_def + 2] += fb_p
+    if secondary.elastic:
+        f[secondary.i_def] += fe_s
+        f[secondary.i_def + 1] += fa_s
+        f[secondary.i_def + 2] += fb_s
     return (potential, p_diss, torque_p, torque_s, axial_p, axial_s, status, worst_pen,
             worst_idx, worst_kind)
