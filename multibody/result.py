@@ -186,16 +186,45 @@ SPIRAL_KEYS = ("radius_excursion_primary", "radius_excursion_secondary", "sheave
 # a segment counts as "in the wrap" when both its flank points are in wedge contact and its
 # pitch point is more than this many segment pitch angles (l / R) inside both tangent points:
 # the segments at the transitions run in or out of the groove (their radius is the strand's,
-# not the wrap's), so rigid sheaves give an excursion of a few microns (the contact
-# penetration's variation along the wrap)
+# not the wrap's), and a segment touching with one flank point rocks on it (at 8 kN, i = 1,
+# rigid sheaves, such segments near the primary's exit and the secondary's entry move
+# radially by 20-30 um); the rest follow the groove within the contact penetration
 WRAP_MARGIN_SEGMENTS = 1.0
+
+
+def flank_contact(result: BeltResult, mask, pulley: int) -> np.ndarray:
+    """(T, N) bool over the samples in ``mask``: both flank points of the segment press into
+    that pulley's groove (multibody.kernel.wedge: reference radius sqrt(D^2 + x_f^2),
+    D = R_g - y_F, R_g = R_g0 + x / (2 tan alpha) from the sheave travel, scaled by
+    1 - delta_beta(phi) / (sin alpha cos alpha) on elastic sheaves; the tangent-point shift,
+    zero inside the wrap, is left out)."""
+    meta = result.meta
+    par = meta["par"]
+    side = "ps"[pulley]
+    alpha = meta["half_wedge_angle"]
+    fx, fy = par["flank_x"], par["flank_y"]
+    pose = result.segment_pose[mask].astype(float)
+    x, y, th = pose[..., 0] - (0.0 if pulley == 0 else par["center_distance"]), pose[..., 1], \
+        pose[..., 2]
+    rg = par[f"rg0_{side}"] + result.series(f"x_{side}")[mask][:, None] / (2.0 * math.tan(alpha))
+    dfm = result.extra.get(SHEAVE_SERIES)
+    if dfm is not None and len(dfm) == len(result.time) and par.get("sheave_elastic", 0.0):
+        rp = np.hypot(x, y)
+        e, a, b = (dfm[mask][:, 3 * pulley + m][:, None] for m in range(3))
+        rg = rg * (1.0 - (e + a * x / rp + b * y / rp) / (math.sin(alpha) * math.cos(alpha)))
+    r_ref = np.sqrt((rg - fy) ** 2 + fx * fx)
+    c, s = np.cos(th), np.sin(th)
+    both = np.ones(x.shape, dtype=bool)
+    for off in (fx, -fx):  # flank point P + a t - y_F u (u = (sin, -cos) outward)
+        both &= np.hypot(x + off * c - fy * s, y + off * s + fy * c) < r_ref
+    return both
 
 
 def wrap_radius_excursion(result: BeltResult, mask) -> tuple[float, float]:
     """Window mean over the samples in ``mask`` of max - min of the running radius [m] (pitch
-    point to pulley centre) of the segments in each wrap (WRAP_MARGIN_SEGMENTS); (primary,
+    point to pulley centre) of the segments in each wrap (both flank points in contact,
+    :func:`flank_contact`, and WRAP_MARGIN_SEGMENTS inside the tangent points); (primary,
     secondary), NaN where no sample has two such segments."""
-    from multibody.kernel.slots import S_WEDGE_P
     from variator.sheave import radius_excursion
 
     meta = result.meta
@@ -205,8 +234,7 @@ def wrap_radius_excursion(result: BeltResult, mask) -> tuple[float, float]:
     out = []
     for j in range(2):
         margin = WRAP_MARGIN_SEGMENTS * meta["segment_length"] / r_run[j]
-        loaded = result.segment_forces[mask][:, :, S_WEDGE_P + j] > 0.0
-        exc = radius_excursion(pos, j, r_run, cdist, margin, loaded)
+        exc = radius_excursion(pos, j, r_run, cdist, margin, flank_contact(result, mask, j))
         out.append(float(np.nanmean(exc)) if np.isfinite(exc).any() else math.nan)
     return out[0], out[1]
 

@@ -9,9 +9,12 @@ the in-plane sliding velocity relative to the sheave surface omega x r. Near a t
 reference offsets shift along the strand (:func:`reference_shift`).
 
 Elastic sheaves (issue 14, multibody.kernel.sheave): R_g is scaled by 1 - delta_beta(phi) /
-(sin alpha cos alpha) at the polar angle phi of the segment's pitch point, so the energy also
-depends on phi (a tangential force on the pitch point) and on the deformation coordinates
-(their generalised forces); the pattern is static in space, so it puts no torque on the pulley.
+(sin alpha cos alpha) at the polar angle phi of each flank point, so the energy also depends on
+phi (a tangential force at the flank point) and on the deformation coordinates (their
+generalised forces); the pattern is static in space, so it puts no torque on the pulley. Each
+flank point takes its own angle: with one angle for both (the pitch point's), a segment on the
+spiral tilts by the spiral's slope and lifts its leading flank point off its reference (at 8 kN
+the leading flank points near the primary's exit stood 10 um off).
 """
 from __future__ import annotations
 
@@ -179,24 +182,30 @@ def wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, fsheave, pul, law,
         return (fx, fy, mz, fsheave, nsum, ftsum, slide, potential, p_diss, torque, axial,
                 worst_pen, worst_idx, worst_kind, fe, fa, fb)
     ex_, ey_ = pdx / rp, pdy / rp
-    rgd = pul.rgd
-    scale = 1.0
-    dscale_dphi = 0.0
-    if pul.elastic:  # the deformed groove at P's polar angle (multibody.kernel.sheave)
-        scale, dscale, dscale_dphi = groove_scale(pul.e, pul.a, pul.b, pul.ed, pul.ad, pul.bd,
-                                                  ex_, ey_, law.s_def)
-        dref = pul.rg * scale - law.fy
-        rgd = pul.rgd * scale + pul.rg * dscale
     shift, dshift = reference_shift(ex_, ey_, pul, dref, law.fx)
     for side in range(2):
         a = law.fx if side == 0 else -law.fx
-        e_ref, r_ref, dr_ref, dref_dx = flank_reference(a, shift, dref, rgd, law.ta)
         # point = P + a t - fy u
         ox = a * c - law.fy * s
         oy = a * s + law.fy * c
         px, py = x + ox, y + oy
         dx, dy = px - pul.cx, py
         r = math.sqrt(dx * dx + dy * dy)
+        if pul.elastic:
+            # the deformed groove at this flank point's polar angle (multibody.kernel.sheave):
+            # D_i = R_g scale(phi_i) - y_F; the tangent-point shift keeps the rigid D
+            cphi, sphi = dx / r, dy / r
+            scale, dscale, dscale_dphi = groove_scale(pul.e, pul.a, pul.b, pul.ed, pul.ad,
+                                                      pul.bd, cphi, sphi, law.s_def)
+            d_i = pul.rg * scale - law.fy
+            e_ref = a + shift
+            r_ref = math.sqrt(d_i * d_i + e_ref * e_ref)
+            g_d = d_i / r_ref                         # dr_ref / dD_i
+            g_s = e_ref / r_ref * shift / dref        # dr_ref / dD through shift = D tan(gamma)
+            dr_ref = g_d * (pul.rgd * scale + pul.rg * dscale) + g_s * pul.rgd
+            dref_dx = (g_d * scale + g_s) / (2.0 * law.ta)
+        else:
+            e_ref, r_ref, dr_ref, dref_dx = flank_reference(a, shift, dref, pul.rgd, law.ta)
         pen = r_ref - r
         if pen <= 0.0:
             continue
@@ -212,25 +221,24 @@ def wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, fsheave, pul, law,
         p_diss -= ffx * svx + ffy * svy
         fxt = f_rad * erx + ffx
         fyt = f_rad * ery + ffy
+        if pul.elastic:
+            # deformation coordinates: -dV/dc = -f dr_ref/dc, dD_i/de = -R_g s_def, a and b
+            # with cos(phi_i), sin(phi_i)
+            fc = f_rad * g_d * pul.rg * law.s_def
+            fe += fc
+            fa += fc * cphi
+            fb += fc * sphi
+            # the groove varies with the point's polar angle: -f_el dr_ref/dphi_i / r along
+            # e_phi = (-sin, cos), at the flank point (so with its moment on the segment)
+            gt = -f_el * g_d * pul.rg * dscale_dphi / r
+            fxt += -gt * sphi
+            fyt += gt * cphi
         fx += fxt
         fy += fyt
         mz += ox * fyt - oy * fxt
         if dshift != 0.0:
             # the reference moves with P's polar angle: -dV/dP = -k pen dr_ref/dP
             gth = -f_el * (e_ref / r_ref) * dshift / rp
-            fx += -gth * ey_
-            fy += gth * ex_
-        if pul.elastic:
-            # dr_ref / dD (through D and shift = D tan(gamma)); D = R_g scale - y_F
-            g_d = (dref + e_ref * shift / dref) / r_ref
-            dref_dx *= scale  # dD/dx = scale / (2 tan alpha)
-            # deformation coordinates: -dV/dc = -f dr_ref/dc, dD/de = -R_g s_def
-            fc = f_rad * g_d * pul.rg * law.s_def
-            fe += fc
-            fa += fc * ex_
-            fb += fc * ey_
-            # the groove varies with P's polar angle: tangential -f_el dr_ref/dphi / rp
-            gth = -f_el * g_d * pul.rg * dscale_dphi / rp
             fx += -gth * ey_
             fy += gth * ex_
         # reaction: friction torque on the pulley, axial force on the moveable sheave

@@ -99,7 +99,11 @@ def test_axial_load_tilts_the_groove_by_compliance_times_moment():
         rg = par[K.P[f"rg0_{side}"]]
         axial = seg[:, K.S_WEDGE_P + j] * math.cos(alpha)  # N cos(alpha) per segment
         moment = np.array([np.sum(axial * rg * np.cos(phi)), np.sum(axial * rg * np.sin(phi))])
-        assert tilt == pytest.approx(comp * moment, rel=0.01, abs=1e-9)
+        # each flank point sits at atan(x_f / D) from the pitch point's polar angle
+        # (D = R_g - y_F), and its axial reaction is N cos(alpha) D / r_ref: (D / r_ref)^2
+        dref = rg - params.flank_offset
+        flank = dref * dref / (dref * dref + params.flank_point_offset ** 2)
+        assert tilt == pytest.approx(comp * moment * flank, rel=2e-3, abs=1e-9)
         # the closed form of a uniform load over the wrap, the total axial reaction F
         force = acc[K.A_AXIAL_P + j]
         closed = 0.5 * SH.tilt_delta(comp, force, rg, layout.wraps[j])
