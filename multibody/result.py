@@ -188,15 +188,18 @@ SPIRAL_KEYS = ("radius_excursion_primary", "radius_excursion_secondary", "sheave
 # the segments at the transitions run in or out of the groove (their radius is the strand's,
 # not the wrap's), and a segment touching with one flank point rocks on it (at 8 kN, i = 1,
 # rigid sheaves, such segments near the primary's exit and the secondary's entry move
-# radially by 20-30 um); the rest follow the groove within the contact penetration
-WRAP_MARGIN_SEGMENTS = 1.0
+# radially by 20-30 um); the rest follow the groove within the contact penetration. Measured
+# (0.05 s runs, 8 kN): rigid 0.95 / 0.88 um at a margin of 0.25 (0.8 / 0.65 at 1, 0.99 / 0.89
+# at 0: the contact rule does the work), elastic 50 / 33 um (31 / 28 at 1)
+WRAP_MARGIN_SEGMENTS = 0.25
 
 
 def flank_contact(result: BeltResult, mask, pulley: int) -> np.ndarray:
     """(T, N) bool over the samples in ``mask``: both flank points of the segment press into
     that pulley's groove (multibody.kernel.wedge: reference radius sqrt(D^2 + x_f^2),
     D = R_g - y_F, R_g = R_g0 + x / (2 tan alpha) from the sheave travel, scaled by
-    1 - delta_beta(phi) / (sin alpha cos alpha) on elastic sheaves; the tangent-point shift,
+    1 - delta_beta(phi_i) / (sin alpha cos alpha) at the flank point's polar angle phi_i on
+    elastic sheaves; the tangent-point shift,
     zero inside the wrap, is left out)."""
     meta = result.meta
     par = meta["par"]
@@ -208,15 +211,18 @@ def flank_contact(result: BeltResult, mask, pulley: int) -> np.ndarray:
         pose[..., 2]
     rg = par[f"rg0_{side}"] + result.series(f"x_{side}")[mask][:, None] / (2.0 * math.tan(alpha))
     dfm = result.extra.get(SHEAVE_SERIES)
-    if dfm is not None and len(dfm) == len(result.time) and par.get("sheave_elastic", 0.0):
-        rp = np.hypot(x, y)
+    elastic = dfm is not None and len(dfm) == len(result.time) and par.get("sheave_elastic", 0.0)
+    if elastic:
         e, a, b = (dfm[mask][:, 3 * pulley + m][:, None] for m in range(3))
-        rg = rg * (1.0 - (e + a * x / rp + b * y / rp) / (math.sin(alpha) * math.cos(alpha)))
-    r_ref = np.sqrt((rg - fy) ** 2 + fx * fx)
     c, s = np.cos(th), np.sin(th)
     both = np.ones(x.shape, dtype=bool)
     for off in (fx, -fx):  # flank point P + a t - y_F u (u = (sin, -cos) outward)
-        both &= np.hypot(x + off * c - fy * s, y + off * s + fy * c) < r_ref
+        px, py = x + off * c - fy * s, y + off * s + fy * c
+        r = np.hypot(px, py)
+        rg_i = rg
+        if elastic:  # the groove at the flank point's own polar angle
+            rg_i = rg * (1.0 - (e + a * px / r + b * py / r) / (math.sin(alpha) * math.cos(alpha)))
+        both &= r < np.sqrt((rg_i - fy) ** 2 + fx * fx)
     return both
 
 

@@ -144,7 +144,22 @@ def profiles(ctx: RunContext) -> list:
         Figure("wrap_profiles.png", "Tension and compression over the wraps",
                partial(PL.plot_wrap_profiles, ctx.an, analytic=ctx.forces)),
         Figure("path_profiles.png", "Tension and compression along the belt path",
-               partial(PL.plot_path_profiles, ctx.an, analytic=ctx.forces))]
+               partial(PL.plot_path_profiles, ctx.an, analytic=ctx.forces)),
+        *spiral_running(ctx)]
+
+
+def spiral_running(ctx: RunContext) -> list:
+    """Running radius along the wraps (postproc.spiral) and the summary's excursions."""
+    from postproc.spiral import plot_spiral_running
+
+    s = ctx.run.summary or {}
+    return ["", "Spiral running: radius excursion over the wrap (max - min of the running "
+            f"radius, window mean) {_f(s.get('radius_excursion_primary'), '.3g', 1e6)} um on the "
+            f"primary, {_f(s.get('radius_excursion_secondary'), '.3g', 1e6)} um on the "
+            f"secondary; measured sheave Delta {_f(s.get('sheave_delta_primary'), '.3g', 1e3)} / "
+            f"{_f(s.get('sheave_delta_secondary'), '.3g', 1e3)} mrad.", "",
+            Figure("spiral_running.png", "Running radius along the wraps",
+                   lambda path: plot_spiral_running(path, ctx.run))]
 
 
 def flank_band(ctx: RunContext) -> list:
