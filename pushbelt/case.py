@@ -194,7 +194,8 @@ class PulleysSection(Section):
         "(2007): Delta = 1e-3 rad at 20 kN, i = 1 (TU/e rig; their D = [1 + 0.02 (F_s/kN - 20)] "
         "1e-3 rad); half-angle per moment of one sheave's axial load, c = (Delta/2) / M with "
         "M = F R sin(psi/2)/(psi/2) = 20 kN x 53.79 mm x 2/pi = 684.9 N m (psi = pi at i = 1): "
-        "c = 5e-4 / 684.9 = 7.30e-7", "rad/(N m)", 0.0, 1e-5)
+        "c = 5e-4 / 684.9 = 7.30e-7; linear in the load here (Delta = 0.4e-3 rad at 8 kN, where "
+        "CMM's fit gives 0.76e-3)", "rad/(N m)", 0.0, 1e-5)
     secondary_tilt_compliance: float = param(
         TILT_COMPLIANCE, "as pulleys.primary_tilt_compliance (the rig's pulleys alike)",
         "rad/(N m)", 0.0, 1e-5)
