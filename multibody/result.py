@@ -249,7 +249,11 @@ def spiral_running(result: BeltResult, mask) -> dict:
     """The SPIRAL_KEYS over the samples in ``mask``: the radius excursions
     (:func:`wrap_radius_excursion`) and Sattler's Delta = 2 sqrt(a^2 + b^2) of each pulley's
     tilt coordinates (window mean; 0 with rigid sheaves)."""
-    exc_p, exc_s = wrap_radius_excursion(result, mask)
+    meta = result.meta
+    if all(k in meta for k in ("r_running", "segment_length", "par", "half_wedge_angle")):
+        exc_p, exc_s = wrap_radius_excursion(result, mask)
+    else:  # a result without the layout's metadata (a synthetic one): nothing to measure
+        exc_p = exc_s = math.nan
     out = {"radius_excursion_primary": exc_p, "radius_excursion_secondary": exc_s}
     dfm = result.extra.get(SHEAVE_SERIES)
     for j, side in enumerate(("primary", "secondary")):
