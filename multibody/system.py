@@ -41,8 +41,8 @@ def add_bodies(mbs, layout, params, inertias: dict, initial_state: tuple):
     and the sheaves' deformation (e, a, b of the primary, then of the secondary).
 
     inertias: primary, secondary, sheave (mass), motor, load, deformation (modal inertia).
-    initial_state: (q0, v0) of the twelve drive coordinates. Returns (nodes, segment bodies, band nodes, diagonal mass of every
-    coordinate)."""
+    initial_state: (q0, v0) of the twelve drive coordinates. Returns (nodes, segment bodies,
+    band nodes, diagonal mass of every coordinate)."""
     nodes, segment_bodies, band_nodes, masses = [], [], [], []
     for pose, vel in zip(layout.segment_pose, layout.segment_velocity):
         node = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[0.0, 0.0, 0.0],

@@ -72,9 +72,9 @@ P_MAX_SPEED = 49         # watchdog: largest segment speed allowed [m/s]
 P_CTRL_RELEASE = 50      # "force" control: from this time the primary takes P_CLAMP_P_SET [s]
 P_CLAMP_P_SET = 51       # "force" control: primary clamping force after P_CTRL_RELEASE [N]
 P_SHEAVE_ELASTIC = 52    # 1: elastic sheaves (groove opening and tilt, kernel.sheave), 0: rigid
-P_K_OPEN_P = 53          # primary groove-opening modal stiffness (0: the opening is held at 0) [N m/rad]
+P_K_OPEN_P = 53          # primary groove-opening modal stiffness (0: held at 0) [N m/rad]
 P_K_OPEN_S = 54          # secondary groove-opening modal stiffness [N m/rad]
-P_K_TILT_P = 55          # primary sheave-tilt modal stiffness (0: the tilt is held at 0) [N m/rad]
+P_K_TILT_P = 55          # primary sheave-tilt modal stiffness (0: held at 0) [N m/rad]
 P_K_TILT_S = 56          # secondary sheave-tilt modal stiffness [N m/rad]
 P_C_OPEN_P = 57          # primary groove-opening modal damping [N m s/rad]
 P_C_OPEN_S = 58          # secondary groove-opening modal damping [N m s/rad]
@@ -160,7 +160,7 @@ D_TILT_B_P = 8           # primary load-following tilt, sin term b [rad]
 D_OPEN_S = 9             # secondary e [rad]
 D_TILT_A_S = 10          # secondary a [rad]
 D_TILT_B_S = 11          # secondary b [rad]
-N_RIGID_DRIVE = D_THETA_L + 1  # the drive coordinates of the rigid model (pulleys, sheaves, motor, load)
+N_RIGID_DRIVE = D_THETA_L + 1  # drive coordinates of the rigid model (pulleys, sheaves, motor, load)
 
 # --- watchdog status codes and the contact kinds it names -------------------------------------
 OK, BAD_NUMBER, BAD_PENETRATION, BAD_STRAIN, BAD_SPEED = 0, 1, 2, 3, 4

@@ -170,8 +170,8 @@ def wedge_on_pulley(k, x, y, vx, vy, w, c, s, fx, fy, mz, fsheave, pul, law,
     segment's wedge columns (normal force, tangential friction, sliding speed) and the running
     sums (potential, dissipation, friction torque on the pulley, axial reaction, deepest
     penetration) updated, and the generalised forces (fe, fa, fb) on the pulley's deformation
-    coordinates (elastic sheaves). Scalars only: an array handed to an inlined helper in a loop costs
-    a reference count per call."""
+    coordinates (elastic sheaves). Scalars only: an array handed to an inlined helper in a
+    loop costs a reference count per call."""
     dref = pul.rg - law.fy
     pdx, pdy = x - pul.cx, y
     rp = math.sqrt(pdx * pdx + pdy * pdy)
