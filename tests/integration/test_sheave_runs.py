@@ -32,17 +32,18 @@ def _slip_limit(case):
 
 
 def test_elastic_no_load_speed_ratio_is_the_geometric_ratio():
-    """No load, elastic sheaves: the speed ratio stays within 0.5 % of the geometric one, the
-    power balance closes within 0.5 %, and the clamping tilts both grooves (Delta of the order
-    of the linear law's 0.4 mrad at 8 kN) while the tilt coordinates stay bounded."""
+    """No load, elastic sheaves: the speed ratio stays within 0.5 % of the geometric one and
+    the clamping tilts both grooves (Delta of the order of the linear law's 0.4 mrad at 8 kN),
+    the belt running on a spiral (the power balance of a no-load run is relative to a tiny
+    input power: the loaded runs check it)."""
     case, result, s = _run(["solver.end_time=0.04", "solver.steady_window=0.025",
                             "operating.load_torque=0", "operating.load_ramp_start=0",
                             "operating.load_ramp_duration=0.005", ELASTIC])
     assert s["status"] == "complete"
     assert s["speed_ratio"] == pytest.approx(s["ratio_geometric"], rel=5e-3)
-    assert abs(s["power_balance_error"]) < 5e-3
     for side in ("primary", "secondary"):
         assert 0.2e-3 < s[f"sheave_delta_{side}"] < 0.8e-3
+        assert s[f"radius_excursion_{side}"] > 1e-5
     dfm = result.extra["sheave_deformation"]
     assert dfm.shape == (len(result.time), 6) and np.isfinite(dfm).all()
     assert np.all(dfm[:, [0, 3]] == 0.0)  # the opening is held (compliance 0 by default)
