@@ -183,24 +183,26 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
 # spiral running (issue 14): CONTRACT.md's radius excursions and the extra measured Delta
 SPIRAL_KEYS = ("radius_excursion_primary", "radius_excursion_secondary", "sheave_delta_primary",
                "sheave_delta_secondary")
-# a segment counts as "in the wrap" when both its flank points are in wedge contact and its
-# pitch point is more than this many segment pitch angles (l / R) inside both tangent points:
-# the segments at the transitions run in or out of the groove (their radius is the strand's,
-# not the wrap's), and a segment touching with one flank point rocks on it (at 8 kN, i = 1,
-# rigid sheaves, such segments near the primary's exit and the secondary's entry move
-# radially by 20-30 um); the rest follow the groove within the contact penetration. Measured
-# (0.05 s runs, 8 kN): rigid 0.95 / 0.88 um at a margin of 0.25 (0.8 / 0.65 at 1, 0.99 / 0.89
-# at 0: the contact rule does the work), elastic 50 / 33 um (31 / 28 at 1)
+# a segment counts as "in the wrap" when a flank point presses into the groove and its pitch
+# point is more than this many segment pitch angles (l / R) inside both tangent points (the
+# segments at the transitions run in or out of the groove); its running radius is the
+# pitch-line radius its flank points in contact imply, not its pitch point's: a segment rocking
+# on one flank point (with rigid sheaves near the primary's exit and the secondary's entry its
+# pitch point moves radially by 20-30 um) still runs where that flank point runs. Measured
+# (0.3 s runs, i = 1, 50 N m): rigid 1.1 um at 8 and 20 kN (within the contact penetration),
+# elastic 53 / 51 um at 8 kN, 118 / 118 um at 20 kN; margins of 0.5 and 1 give 10 and 25 %
+# less on elastic sheaves (less of the wrap), the same on rigid ones
 WRAP_MARGIN_SEGMENTS = 0.25
 
 
-def flank_contact(result: BeltResult, mask, pulley: int) -> np.ndarray:
-    """(T, N) bool over the samples in ``mask``: both flank points of the segment press into
-    that pulley's groove (multibody.kernel.wedge: reference radius sqrt(D^2 + x_f^2),
-    D = R_g - y_F, R_g = R_g0 + x / (2 tan alpha) from the sheave travel, scaled by
+def flank_contact(result: BeltResult, mask, pulley: int) -> tuple[np.ndarray, np.ndarray]:
+    """Over the samples in ``mask``, for each segment and flank point (T, N, 2): whether it
+    presses into that pulley's groove, and the running radius of the pitch line it implies,
+    sqrt(r^2 - x_f^2) + y_F (r its distance from the centre). The groove is the kernel's
+    (multibody.kernel.wedge): reference radius sqrt(D^2 + x_f^2), D = R_g - y_F,
+    R_g = R_g0 + x / (2 tan alpha) from the sheave travel, scaled by
     1 - delta_beta(phi_i) / (sin alpha cos alpha) at the flank point's polar angle phi_i on
-    elastic sheaves; the tangent-point shift,
-    zero inside the wrap, is left out)."""
+    elastic sheaves; the tangent-point shift, zero inside the wrap, is left out."""
     meta = result.meta
     par = meta["par"]
     side = "ps"[pulley]
@@ -215,21 +217,24 @@ def flank_contact(result: BeltResult, mask, pulley: int) -> np.ndarray:
     if elastic:
         e, a, b = (dfm[mask][:, 3 * pulley + m][:, None] for m in range(3))
     c, s = np.cos(th), np.sin(th)
-    both = np.ones(x.shape, dtype=bool)
-    for off in (fx, -fx):  # flank point P + a t - y_F u (u = (sin, -cos) outward)
+    touch = np.zeros(x.shape + (2,), dtype=bool)
+    radius = np.zeros(x.shape + (2,))
+    for k, off in enumerate((fx, -fx)):  # flank point P + a t - y_F u (u = (sin, -cos) outward)
         px, py = x + off * c - fy * s, y + off * s + fy * c
         r = np.hypot(px, py)
         rg_i = rg
         if elastic:  # the groove at the flank point's own polar angle
             rg_i = rg * (1.0 - (e + a * px / r + b * py / r) / (math.sin(alpha) * math.cos(alpha)))
-        both &= r < np.sqrt((rg_i - fy) ** 2 + fx * fx)
-    return both
+        touch[..., k] = r < np.sqrt((rg_i - fy) ** 2 + fx * fx)
+        radius[..., k] = np.sqrt(np.maximum(r * r - fx * fx, 0.0)) + fy
+    return touch, radius
 
 
 def wrap_radius_excursion(result: BeltResult, mask) -> tuple[float, float]:
-    """Window mean over the samples in ``mask`` of max - min of the running radius [m] (pitch
-    point to pulley centre) of the segments in each wrap (both flank points in contact,
-    :func:`flank_contact`, and WRAP_MARGIN_SEGMENTS inside the tangent points); (primary,
+    """Window mean over the samples in ``mask`` of max - min of the running radius [m] of the
+    segments in each wrap (WRAP_MARGIN_SEGMENTS inside the tangent points, a flank point in
+    contact): the pitch-line radius its flank points in contact imply (:func:`flank_contact`),
+    so a segment rocking on one flank point counts where that point runs; (primary,
     secondary), NaN where no sample has two such segments."""
     from variator.sheave import radius_excursion
 
@@ -240,7 +245,11 @@ def wrap_radius_excursion(result: BeltResult, mask) -> tuple[float, float]:
     out = []
     for j in range(2):
         margin = WRAP_MARGIN_SEGMENTS * meta["segment_length"] / r_run[j]
-        exc = radius_excursion(pos, j, r_run, cdist, margin, flank_contact(result, mask, j))
+        touch, radius = flank_contact(result, mask, j)
+        n_touch = touch.sum(axis=-1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            running = (radius * touch).sum(axis=-1) / n_touch
+        exc = radius_excursion(pos, j, r_run, cdist, margin, n_touch > 0, radius=running)
         out.append(float(np.nanmean(exc)) if np.isfinite(exc).any() else math.nan)
     return out[0], out[1]
 

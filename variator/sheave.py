@@ -90,12 +90,15 @@ def wrap_positions(positions, pulley: int, r_running, center_distance, margin):
     return angle, radius, inside
 
 
-def radius_excursion(positions, pulley: int, r_running, center_distance, margin, loaded=None):
+def radius_excursion(positions, pulley: int, r_running, center_distance, margin, loaded=None,
+                     radius=None):
     """Max minus min of the running radius [m] of the segments inside the wrap (away from the
     tangent points by ``margin``, and where ``loaded`` (same shape, bool) says so, e.g. in
     wedge contact), for each sample of ``positions`` (T, N, 2); NaN for a sample with fewer
-    than 2 such segments."""
-    _, radius, inside = wrap_positions(positions, pulley, r_running, center_distance, margin)
+    than 2 such segments. The running radius is the points' distance from the pulley centre,
+    or ``radius`` (same shape) when given."""
+    _, dist, inside = wrap_positions(positions, pulley, r_running, center_distance, margin)
+    radius = dist if radius is None else np.asarray(radius, dtype=float)
     if loaded is not None:
         inside = inside & np.asarray(loaded, dtype=bool)
     big = np.where(inside, radius, -np.inf).max(axis=-1)
