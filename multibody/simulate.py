@@ -259,7 +259,7 @@ class _Recorder:
         self.bandf = np.zeros((n_samples, nb, len(K.BAND_COLS)), np.float32)
         self.n, self.nb = n, nb
         self.masses = masses
-        self.rigid = len(masses) - (K.N_DRIVE - K.N_RIGID_DRIVE)  # coordinates before the sheaves'
+        self.n_rigid = len(masses) - (K.N_DRIVE - K.N_RIGID_DRIVE)  # before the deformation
         self.deformation = np.zeros((n_samples, K.N_DRIVE - K.N_RIGID_DRIVE))
 
     def record(self, t, q, qd, acc, seg_out, band_out):
@@ -288,7 +288,7 @@ class _Recorder:
                      "int_ratio_geo"):
             row[IX[name]] = acc[K.A[name]]
         # the rigid model's coordinates, then the sheaves' deformation (0 with rigid sheaves)
-        r = self.rigid
+        r = self.n_rigid
         row[IX["kinetic"]] = 0.5 * (float(np.dot(self.masses[:r], qd[:r] * qd[:r]))
                                     + float(np.dot(self.masses[r:], qd[r:] * qd[r:])))
         self.deformation[i] = q[d + K.N_RIGID_DRIVE:d + K.N_DRIVE]
