@@ -38,7 +38,7 @@ def test_report_of_a_real_run(real_run, tmp_path):
     out = json.loads(r.stdout)
     report = real_run / "report"
     assert Path(out["report"]) == report / "report.md"
-    assert len(out["figures"]) == 10 and "frame_strip.png" in out["figures"]
+    assert len(out["figures"]) == 11 and "frame_strip.png" in out["figures"]
     for name in out["figures"]:
         assert (report / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     summary = json.loads((real_run / "summary.json").read_text())

@@ -26,7 +26,7 @@ SWEEP_HEADINGS = ["# Report: sweep ", "## Notes", "## Traction curves", "## Slip
                   "## Thrust ratio and gaps", "## Multibody vs analytic, point by point"]
 RUN_FIGURES = {"slip_time.png", "wrap_sliding.png", "gap_distribution.png", "gap_load.png",
                "wrap_profiles.png", "path_profiles.png", "flank_sliding.png", "thrust_ratio.png",
-               "clamping_time.png", "frame_strip.png"}
+               "clamping_time.png", "frame_strip.png", "spiral_running.png"}
 # what the old write_sweep_report drew for the synthetic sweep below
 SWEEP_FIGURES = {"traction_speeds.png", "traction_ratios.png", "slip_torque.png",
                  "efficiency_load.png", "efficiency_clamp.png", "power_loss_load.png",
