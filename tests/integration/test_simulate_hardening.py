@@ -341,9 +341,12 @@ def test_sample_times_stay_on_the_grid_and_the_last_sample_is_kept():
     from multibody.simulate import _Recorder
 
     step, period, end = 1e-6, 1e-4, 0.5
-    rec = _Recorder(1, 1, int(end / period) + 1, period, np.ones(11), step)
+    from multibody.kernel import N_DRIVE
+
+    size = 3 + 2 + N_DRIVE  # one segment, one band node, the drive coordinates
+    rec = _Recorder(1, 1, int(end / period) + 1, period, np.ones(size), step)
     t, k = 0.0, 0
-    q = np.zeros(11)
+    q = np.zeros(size)
     acc = np.zeros(40)
     while k <= round(end / step):
         t_solver = k * step * (1.0 - 2e-11)  # as Exudyn's summed time: 1e-11 s behind at 0.5 s

@@ -13,6 +13,7 @@ import pytest
 
 from benchmarks import measure as M
 from benchmarks import run as R
+from multibody import kernel as K
 from pushbelt.case import load_case
 
 
@@ -93,7 +94,7 @@ def test_baseline_has_one_relaxed_native_spring_per_neighbour_pair_and_no_user_f
     assert kinds.count("ConnectorSpringDamper") == n + 2 * nb
     assert kinds.count("RigidBody2D") == n and kinds.count("MassPoint2D") == nb
     assert "GenericODE2" not in kinds
-    assert mbs.systemData.NumberOfNodes() == n + nb + 6
+    assert mbs.systemData.NumberOfNodes() == n + nb + K.N_DRIVE  # drive, sheave deformation
     springs = [i for i, k in enumerate(kinds) if k == "ConnectorSpringDamper"]
     for i in springs:  # at rest in the initial state
         dist = mbs.GetObjectOutput(i, exu.OutputVariableType.Distance)
@@ -117,7 +118,7 @@ def test_floor_is_the_models_own_system_with_the_given_force_function():
     kinds = [mbs.GetObject(i)["objectType"] for i in range(mbs.systemData.NumberOfObjects())]
     assert kinds.count("GenericODE2") == 1 and "ConnectorSpringDamper" not in kinds
     mbs.SolveDynamic(solver_settings(1e-5, 1e-6), solverType=SOLVERS["VelocityVerlet"])
-    assert calls and set(calls) == {3 * 60 + 2 * 180 + 6}
+    assert calls and set(calls) == {3 * 60 + 2 * 180 + K.N_DRIVE}
 
 
 def _fake_result(points, memory=None):

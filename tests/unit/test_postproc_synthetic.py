@@ -199,6 +199,6 @@ def test_report_of_the_synthetic_run_draws_every_figure(tmp_path):
         clamp_secondary=6000.0, half_wedge_angle=ALPHA, friction=0.15, band_friction=MU_B,
         band_mass_per_length=0.05, band_radial_offset=0.0016))
     out = write_run_report(load_run(tmp_path), tmp_path / "report", ref)
-    assert len(out["figures"]) == 10 and "frame_strip.png" in out["figures"]
+    assert len(out["figures"]) == 11 and "frame_strip.png" in out["figures"]
     text = (tmp_path / "report" / "report.md").read_text()
     assert "macro-slip" in text and "| speed ratio" in text and "not drawn" not in text
