@@ -84,3 +84,24 @@ def test_elastic_load_ramp_finds_the_slip_limit():
     integral = result.series("int_torque_belt_s")
     transmitted = (integral[w:] - integral[:-w]) / (t[w:] - t[:-w])
     assert transmitted.max() == pytest.approx(_slip_limit(case), rel=0.15)
+
+
+def test_elastic_run_resumes_bit_for_bit_in_process():
+    """The deformation coordinates are part of the checkpoint (Exudyn's state) and of the
+    recorder's arrays: an elastic run resumed halfway gives the same arrays and series."""
+    from multibody.checkpoint import Checkpointer, decode
+    from pushbelt.case import dump_case
+
+    case = load_case(None, ["solver.end_time=0.002", "solver.steady_window=0.001",
+                            "operating.load_ramp_start=0", "operating.load_ramp_duration=0.001",
+                            "solver.sample_period=1e-4", ELASTIC])
+    written = []
+    full = simulate(case, checkpoint=Checkpointer(
+        "unused", dump_case(case, comments=False), every_steps=1500,
+        write_bytes=lambda path, data: written.append(data)))
+    assert written
+    resumed = simulate(case, resume=decode(written[0]))
+    for name in ("time", "scalars", "segment_pose", "segment_forces", "band_forces"):
+        assert np.array_equal(getattr(resumed, name), getattr(full, name)), name
+    dfm = full.extra["sheave_deformation"]
+    assert np.array_equal(resumed.extra["sheave_deformation"], dfm) and np.abs(dfm).max() > 0
