@@ -23,6 +23,9 @@ SCALARS = (
     "int_clamp_p", "int_clamp_s", "int_omega_p", "int_omega_s", "int_ratio_geo",
 )
 IX = {name: i for i, name in enumerate(SCALARS)}
+# BeltResult.extra key of the sheaves' deformation coordinates over time, (T, 6): e, a, b of the
+# primary then of the secondary (groove half-angle changes [rad], multibody.kernel.sheave)
+SHEAVE_SERIES = "sheave_deformation"
 
 
 @dataclass
@@ -123,6 +126,7 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
             "gap_max", "gap_total", "power_balance_error")
     if m.sum() < 2:
         out.update({k: None for k in keys + SHIFT_KEYS})
+        out.update(dict.fromkeys(SPIRAL_KEYS))
         out["step_size"] = meta.get("step_size")
         out["warnings"] = run_warnings(meta, None, math.nan, 0)
         out["message"] = result.message or "the run stopped before the steady window"
@@ -171,8 +175,103 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
                                    int(m.sum()))
     out.update(fluctuations(result, w_start, w_end, fluctuation))
     out.update(shift_keys(result, m, out["thrust_ratio"]))
+    out.update(spiral_running(result, m))
     if result.message:
         out["message"] = result.message
+    return out
+
+
+# spiral running (issue 14): CONTRACT.md's radius excursions and the extra measured Delta
+SPIRAL_KEYS = ("radius_excursion_primary", "radius_excursion_secondary", "sheave_delta_primary",
+               "sheave_delta_secondary")
+# a segment counts as "in the wrap" when a flank point presses into the groove and its pitch
+# point is more than this many segment pitch angles (l / R) inside both tangent points (the
+# segments at the transitions run in or out of the groove); its running radius is the
+# pitch-line radius its flank points in contact imply, not its pitch point's: a segment rocking
+# on one flank point (with rigid sheaves near the primary's exit and the secondary's entry its
+# pitch point moves radially by 20-30 um) still runs where that flank point runs. Measured
+# (0.3 s runs, i = 1, 50 N m): rigid 1.1 um at 8 and 20 kN (within the contact penetration),
+# elastic 53 / 51 um at 8 kN, 118 / 118 um at 20 kN; margins of 0.5 and 1 give 10 and 25 %
+# less on elastic sheaves (less of the wrap), the same on rigid ones
+WRAP_MARGIN_SEGMENTS = 0.25
+
+
+def flank_contact(result: BeltResult, mask, pulley: int) -> tuple[np.ndarray, np.ndarray]:
+    """Over the samples in ``mask``, for each segment and flank point (T, N, 2): whether it
+    presses into that pulley's groove, and the running radius of the pitch line it implies,
+    sqrt(r^2 - x_f^2) + y_F (r its distance from the centre). The groove is the kernel's
+    (multibody.kernel.wedge): reference radius sqrt(D^2 + x_f^2), D = R_g - y_F,
+    R_g = R_g0 + x / (2 tan alpha) from the sheave travel, scaled by
+    1 - delta_beta(phi_i) / (sin alpha cos alpha) at the flank point's polar angle phi_i on
+    elastic sheaves; the tangent-point shift, zero inside the wrap, is left out."""
+    meta = result.meta
+    par = meta["par"]
+    side = "ps"[pulley]
+    alpha = meta["half_wedge_angle"]
+    fx, fy = par["flank_x"], par["flank_y"]
+    pose = result.segment_pose[mask].astype(float)
+    x, y, th = pose[..., 0] - (0.0 if pulley == 0 else par["center_distance"]), pose[..., 1], \
+        pose[..., 2]
+    rg = par[f"rg0_{side}"] + result.series(f"x_{side}")[mask][:, None] / (2.0 * math.tan(alpha))
+    dfm = result.extra.get(SHEAVE_SERIES)
+    elastic = dfm is not None and len(dfm) == len(result.time) and par.get("sheave_elastic", 0.0)
+    if elastic:
+        e, a, b = (dfm[mask][:, 3 * pulley + m][:, None] for m in range(3))
+    c, s = np.cos(th), np.sin(th)
+    touch = np.zeros(x.shape + (2,), dtype=bool)
+    radius = np.zeros(x.shape + (2,))
+    for k, off in enumerate((fx, -fx)):  # flank point P + a t - y_F u (u = (sin, -cos) outward)
+        px, py = x + off * c - fy * s, y + off * s + fy * c
+        r = np.hypot(px, py)
+        rg_i = rg
+        if elastic:  # the groove at the flank point's own polar angle
+            rg_i = rg * (1.0 - (e + a * px / r + b * py / r) / (math.sin(alpha) * math.cos(alpha)))
+        touch[..., k] = r < np.sqrt((rg_i - fy) ** 2 + fx * fx)
+        radius[..., k] = np.sqrt(np.maximum(r * r - fx * fx, 0.0)) + fy
+    return touch, radius
+
+
+def wrap_radius_excursion(result: BeltResult, mask) -> tuple[float, float]:
+    """Window mean over the samples in ``mask`` of max - min of the running radius [m] of the
+    segments in each wrap (WRAP_MARGIN_SEGMENTS inside the tangent points, a flank point in
+    contact): the pitch-line radius its flank points in contact imply (:func:`flank_contact`),
+    so a segment rocking on one flank point counts where that point runs; (primary,
+    secondary), NaN where no sample has two such segments."""
+    from variator.sheave import radius_excursion
+
+    meta = result.meta
+    r_run = meta["r_running"]
+    cdist = meta["par"]["center_distance"]
+    pos = result.segment_pose[mask][:, :, :2].astype(float)
+    out = []
+    for j in range(2):
+        margin = WRAP_MARGIN_SEGMENTS * meta["segment_length"] / r_run[j]
+        touch, radius = flank_contact(result, mask, j)
+        n_touch = touch.sum(axis=-1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            running = (radius * touch).sum(axis=-1) / n_touch
+        exc = radius_excursion(pos, j, r_run, cdist, margin, n_touch > 0, radius=running)
+        out.append(float(np.nanmean(exc)) if np.isfinite(exc).any() else math.nan)
+    return out[0], out[1]
+
+
+def spiral_running(result: BeltResult, mask) -> dict:
+    """The SPIRAL_KEYS over the samples in ``mask``: the radius excursions
+    (:func:`wrap_radius_excursion`) and Sattler's Delta = 2 sqrt(a^2 + b^2) of each pulley's
+    tilt coordinates (window mean; 0 with rigid sheaves)."""
+    meta = result.meta
+    if all(k in meta for k in ("r_running", "segment_length", "par", "half_wedge_angle")):
+        exc_p, exc_s = wrap_radius_excursion(result, mask)
+    else:  # a result without the layout's metadata (a synthetic one): nothing to measure
+        exc_p = exc_s = math.nan
+    out = {"radius_excursion_primary": exc_p, "radius_excursion_secondary": exc_s}
+    dfm = result.extra.get(SHEAVE_SERIES)
+    for j, side in enumerate(("primary", "secondary")):
+        if dfm is None or len(dfm) != len(result.time):
+            out[f"sheave_delta_{side}"] = 0.0
+            continue
+        a, b = dfm[mask][:, 3 * j + 1], dfm[mask][:, 3 * j + 2]
+        out[f"sheave_delta_{side}"] = float(np.mean(2.0 * np.hypot(a, b)))
     return out
 
 

@@ -75,6 +75,15 @@ P_SEG_MASS = 52          # segment mass (implicit friction's local solve) [kg]
 P_SEG_INERTIA = 53       # segment in-plane inertia about its pitch point [kg m^2]
 P_BAND_NODE_MASS = 54    # band node mass [kg]
 P_FRICTION_STEP = 55     # step h of the local implicit friction (0: friction explicit) [s]
+P_SHEAVE_ELASTIC = 56    # 1: elastic sheaves (groove opening and tilt, kernel.sheave), 0: rigid
+P_K_OPEN_P = 57          # primary groove-opening modal stiffness (0: held at 0) [N m/rad]
+P_K_OPEN_S = 58          # secondary groove-opening modal stiffness [N m/rad]
+P_K_TILT_P = 59          # primary sheave-tilt modal stiffness (0: held at 0) [N m/rad]
+P_K_TILT_S = 60          # secondary sheave-tilt modal stiffness [N m/rad]
+P_C_OPEN_P = 61          # primary groove-opening modal damping [N m s/rad]
+P_C_OPEN_S = 62          # secondary groove-opening modal damping [N m s/rad]
+P_C_TILT_P = 63          # primary sheave-tilt modal damping [N m s/rad]
+P_C_TILT_S = 64          # secondary sheave-tilt modal damping [N m s/rad]
 
 # --- accumulators acc[A_*]: carried between calls, and the outputs of the last call -----------
 A_T_LAST = 0             # time of the last call that advanced the integrals [s]
@@ -152,6 +161,15 @@ D_X_P = 2                # primary moveable sheave travel, positive closing the 
 D_X_S = 3                # secondary moveable sheave travel [m]
 D_THETA_M = 4            # motor rotor angle [rad]
 D_THETA_L = 5            # load inertia angle [rad]
+# groove half-angle change of each pulley (both sheaves mirror-symmetric, kernel.sheave):
+# delta_beta(phi) = e + a cos(phi) + b sin(phi), phi the polar angle about the pulley centre
+D_OPEN_P = 6             # primary uniform groove opening e [rad]
+D_TILT_A_P = 7           # primary load-following tilt, cos term a [rad]
+D_TILT_B_P = 8           # primary load-following tilt, sin term b [rad]
+D_OPEN_S = 9             # secondary e [rad]
+D_TILT_A_S = 10          # secondary a [rad]
+D_TILT_B_S = 11          # secondary b [rad]
+N_RIGID_DRIVE = D_THETA_L + 1  # drive coordinates of the rigid model (pulleys, sheaves, motor, load)
 
 # --- watchdog status codes and the contact kinds it names -------------------------------------
 OK, BAD_NUMBER, BAD_PENETRATION, BAD_STRAIN, BAD_SPEED = 0, 1, 2, 3, 4
