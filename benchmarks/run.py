@@ -3,7 +3,8 @@
     python benchmarks/run.py [--quick] [--out FILE] [--markdown FILE] [--n N ...]
     python benchmarks/run.py --render benchmarks/results.json [--markdown docs/benchmarks.md]
 
-For each N (default 30, 60, 120, 240, 400; --quick: 30 and 60 with short runs) three
+For each N (default 72, 120, 240, 400; --quick: 72 with short runs; 72 is the coarsest reduced
+belt the model allows) three
 measurements, each in its own process, one at a time (benchmarks/measure.py says how each is timed):
 - model: the full model (multibody.simulate) at the default operating point: the default case at
   N segments with the load ramp compressed into the start-up part, timed after the start-up;
@@ -32,12 +33,12 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, ROOT)
 
-FULL_N = (30, 60, 120, 240, 400)
-QUICK_N = (30, 60)
-SLOPE_RANGE = (60, 400)
+FULL_N = (72, 120, 240, 400)
+QUICK_N = (72,)
+SLOPE_RANGE = (72, 400)
 # the speed and memory budget the model is held to (2-core machine, one core per run)
-TARGETS = {"ratio_max": 1.5, "ratio_at": (60, 400), "slope_max": 1.15,
-           "cost_max": {60: 40.0, 400: 300.0}, "memory_max_mb": 2048.0, "step_slip_change": 0.05}
+TARGETS = {"ratio_max": 1.5, "ratio_at": (72, 400), "slope_max": 1.15,
+           "cost_max": {72: 40.0, 400: 300.0}, "memory_max_mb": 2048.0, "step_slip_change": 0.05}
 
 
 def log(msg: str) -> None:
@@ -106,7 +107,7 @@ def check_targets(result: dict) -> dict:
                                             "met": None if c is None else c <= limit}
     s, rng = result.get("slope"), result.get("slope_range")
     full = rng == list(SLOPE_RANGE)
-    out["slope_60_400"] = {"value": s if full else None, "max": TARGETS["slope_max"],
+    out["slope_72_400"] = {"value": s if full else None, "max": TARGETS["slope_max"],
                            "met": (s <= TARGETS["slope_max"]) if (full and s is not None) else None}
     mem = result.get("memory") or {}
     m = mem.get("peak_rss_mb") if mem.get("n_elements") == 400 else None
@@ -383,8 +384,8 @@ def markdown(result: dict) -> str:
         met = {True: "met", False: "NOT met", None: "not measured"}[t["met"]]
         lines.append(f"- {key}: {_f(t['value'], '{:.3g}')} (limit {t['max']:g}): {met}")
     lines += [
-        "", "Running it: `python benchmarks/run.py` (N = 30, 60, 120, 240, 400; one measurement "
-        "per process, one at a time; run it on a quiet machine), `--quick` (30 and 60, short "
+        "", "Running it: `python benchmarks/run.py` (N = 72, 120, 240, 400; one measurement "
+        "per process, one at a time; run it on a quiet machine), `--quick` (72, short "
         "runs), `--n N` (repeatable), `--repeat K`, `--step N=STEP` (the step for one N; "
         "otherwise the case's step capped at 0.8 x the explicit stability limit), `--set "
         "KEY=VALUE` (any case key, every run), `--step-check` (the full default case at h and "
@@ -405,7 +406,7 @@ def _n_step(text: str) -> tuple[int, float]:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true",
-                        help="30 and 60 segments, short runs (under 3 minutes)")
+                        help="72 segments, short runs (under 3 minutes)")
     parser.add_argument("--out", default=os.path.join(HERE, "results.json"),
                         help="results JSON (default benchmarks/results.json)")
     parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown")

@@ -30,10 +30,13 @@ from multibody.parameters import BeltInputError, belt_parameters
 from multibody.result import IX, SCALARS, SHEAVE_SERIES, BeltResult
 
 MIN_SEGMENTS_PER_WRAP = 8
-# A segment may stand for at most this many physical elements (r = L / (t N)): at 0.8 x the
-# slip limit (i = 1, 8 kN) r = 2.6 (60 segments) keeps efficiency within 0.9 points of the full
-# belt, r = 3.25 (48) loses 1.9 points and r = 3.8 (41) 3.5 (issue 12 allows 1.5; docs/reduction.md)
-MAX_ELEMENTS_PER_SEGMENT = 2.6
+# A segment may stand for at most this many physical elements (r = L / (t N)): the efficiency at
+# part load sets it (issue 12 allows 1.5 points against the full belt). Measured at 0.4 x the
+# slip limit (8 kN, 1600 rpm, 0.3 s runs, the implicit friction at v_eps = 0.003 m/s): r = 2.6
+# (60 segments) loses 1.99 / 1.72 points at i = 0.8 / 1, r = 2.17 (72) 1.01 / 1.01 (the coarse
+# polygon's radial sliding dissipates a power set by the clamping, not the load); at 0.8 x
+# r = 2.6 is within (0.91-0.97 points), r = 3.25 (48) had lost 1.9 (docs/reduction.md)
+MAX_ELEMENTS_PER_SEGMENT = 2.17
 # explicit schemes whose forces can be set once per step in a pre-step function (Velocity
 # Verlet evaluates them once per step, at the new positions and the half-step velocities)
 ONE_EVALUATION_SCHEMES = ("VelocityVerlet",)

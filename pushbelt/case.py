@@ -60,8 +60,9 @@ class VariatorSection(Section):
 class BeltSection(Section):
     name = "belt"
     n_elements: int = param(
-        60, "chosen: reduced belt that runs in a couple of minutes (>= 8 segments per wrap at "
-        "i = 1)", "", 3, 5000)
+        72, "chosen: the coarsest reduced belt the model allows (a segment stands for at most "
+        "2.17 elements: at 60 segments, 2.6 each, efficiency at 0.4 x the slip limit misses the "
+        "full belt's by 1.7-2.0 points, at 72 by 1.0; docs/reduction.md)", "", 3, 5000)
     element_thickness: float = param(5.5e-3, "paper Table 1 (t_seg)", "m", 1e-4, 0.05)
     element_mass: float = param(
         4.5e-3, "chosen: steel element about 24 x 12 mm with cut-outs, 5.5 mm thick", "kg",

@@ -16,7 +16,7 @@ CONTRACT = ["n_elements", "step_size", "slip", "torque_secondary", "efficiency",
 
 def test_reduction_table_resume_and_report(tmp_path, capsys):
     out = tmp_path / "red"
-    args = ["reduction", "--n", "70", "--n", "60", *TINY, "--workers", "1", "--no-progress",
+    args = ["reduction", "--n", "80", "--n", "72", *TINY, "--workers", "1", "--no-progress",
             "--out", str(out), "--json"]
     assert main(args) == 0
     first = json.loads(capsys.readouterr().out)
@@ -28,7 +28,7 @@ def test_reduction_table_resume_and_report(tmp_path, capsys):
     for q in ("slip", "torque_secondary", "efficiency", "thrust_ratio", "band_tension_max",
               "gap_total"):
         assert f"{q}_rel_diff" in header
-    assert [int(r["n_elements"]) for r in rows] == [60, 70]
+    assert [int(r["n_elements"]) for r in rows] == [72, 80]
     # each N at its own step: the coarser belt allows the larger one
     assert float(rows[0]["step_size"]) > float(rows[1]["step_size"])
     # the largest N is the reference: its differences are zero
@@ -46,10 +46,10 @@ def test_reduction_table_resume_and_report(tmp_path, capsys):
     assert report["report"].endswith("report.md")
 
 
-@pytest.mark.parametrize("n", ["59", "157"])
+@pytest.mark.parametrize("n", ["71", "157"])
 def test_bad_segment_count_is_refused_naming_the_range(tmp_path, capsys, n):
     status = main(["reduction", "--n", n, "--out", str(tmp_path / "bad")])
     err = capsys.readouterr().err
     assert status == 2
-    assert "--n" in err and "[60, 156]" in err
+    assert "--n" in err and "[72, 156]" in err
     assert not (tmp_path / "bad").exists()

@@ -362,14 +362,14 @@ def test_multibody_sweep_refuses_a_too_coarse_point_before_anything_runs(tmp_pat
     from pushbelt.sweep import plan_points
 
     with pytest.raises(ValueError) as err:
-        plan_points(load_case(), [{"belt.n_elements": 60}, {"belt.n_elements": 20}], "multibody")
+        plan_points(load_case(), [{"belt.n_elements": 72}, {"belt.n_elements": 20}], "multibody")
     assert err.value.exit_status == 2
     assert "belt.n_elements = 20" in str(err.value) and "grid point 2 of 2" in str(err.value)
     assert len(plan_points(load_case(), [{"belt.n_elements": 20}], "analytic")) == 1
 
     out = tmp_path / "sweep"
     done = run_cli([sys.executable, "-m", "pushbelt", "sweep", "--model", "multibody",
-                    "--grid", "belt.n_elements=60,20", "--out", str(out), "--no-progress"],
+                    "--grid", "belt.n_elements=72,20", "--out", str(out), "--no-progress"],
                    tmp_path)
     assert done.returncode == 2, done.stderr
     assert "n_elements >= " in done.stderr and len(done.stderr.strip().splitlines()) == 1

@@ -24,12 +24,12 @@ def test_loglog_slope_recovers_a_power_law_exponent():
     assert R.loglog_slope([60, 60], [1.0, 2.0]) is None
 
 
-def test_slope_uses_60_to_400_and_falls_back_to_all_points():
-    pts = [{"n_elements": n, "c": (100.0 if n == 30 else n ** 1.1)} for n in (30, 60, 120, 400)]
+def test_slope_uses_72_to_400_and_falls_back_to_all_points():
+    pts = [{"n_elements": n, "c": (100.0 if n == 30 else n ** 1.1)} for n in (30, 72, 120, 400)]
     s, rng = R.slope_of(pts, "c")
-    assert rng == [60, 400] and s == pytest.approx(1.1)
+    assert rng == [72, 400] and s == pytest.approx(1.1)
     s, rng = R.slope_of(pts[:2], "c")  # only one point in range: the fit over both
-    assert rng == [30, 60] and s == pytest.approx(math.log(60 ** 1.1 / 100) / math.log(2))
+    assert rng == [30, 72] and s == pytest.approx(math.log(72 ** 1.1 / 100) / math.log(72 / 30))
 
 
 def test_above_the_physical_count_the_element_is_thinner_and_the_belt_mass_is_kept():
@@ -37,19 +37,19 @@ def test_above_the_physical_count_the_element_is_thinner_and_the_belt_mass_is_ke
     from pushbelt.bind import belt_inputs
 
     base = load_case()
-    assert M.benchmark_overrides(60, base) == ["belt.n_elements=60"]
+    assert M.benchmark_overrides(72, base) == ["belt.n_elements=72"]
     total = {}
-    for n in (60, 400):
+    for n in (72, 400):
         case = M.benchmark_case(n, 0.005, 0.01)
         total[n] = belt_parameters(belt_inputs(case)).segment_mass * n
         if n > base.physical_elements:
             assert case.belt.element_thickness == pytest.approx(base.variator.belt_length / n)
             assert case.physical_elements == n
-    assert total[400] == pytest.approx(total[60], rel=1e-3)
+    assert total[400] == pytest.approx(total[72], rel=1e-3)
 
 
 def test_benchmark_case_reaches_the_default_load_before_the_measured_part():
-    case = M.benchmark_case(60, 0.005, 0.02)
+    case = M.benchmark_case(72, 0.005, 0.02)
     o, s = case.operating, case.solver
     assert o.load_torque == load_case().operating.load_torque
     assert o.load_ramp_start + o.load_ramp_duration <= 0.005 + 1e-12
@@ -59,7 +59,7 @@ def test_benchmark_case_reaches_the_default_load_before_the_measured_part():
 def test_step_rule_caps_the_step_below_the_stability_limit():
     assert M.nice_floor(1.71e-7) == pytest.approx(1.7e-7)
     assert M.nice_floor(1e-6) == pytest.approx(1e-6)
-    for n in (60, 400):
+    for n in (72, 400):
         st = M.choose_step(n)  # the default "auto": the model's own step, under the estimate
         assert st["case_step_size"] == "auto"
         assert 0.7 * st["stable_step"] <= st["step_size"] <= 0.8 * st["stable_step"]
@@ -77,7 +77,7 @@ def test_a_refused_segment_count_becomes_the_smallest_accepted_one():
     check_segment_count(load_case(overrides=[f"belt.n_elements={n}"]))
     with pytest.raises(ValueError):
         check_segment_count(load_case(overrides=[f"belt.n_elements={n - 1}"]))
-    assert M.admissible_n(60) == (60, "")
+    assert M.admissible_n(72) == (72, "")
 
 
 def test_baseline_has_one_relaxed_native_spring_per_neighbour_pair_and_no_user_function():
@@ -85,10 +85,10 @@ def test_baseline_has_one_relaxed_native_spring_per_neighbour_pair_and_no_user_f
 
     from multibody.system import SOLVERS, solver_settings
 
-    case = M.benchmark_case(60, 0.005, 0.01)
+    case = M.benchmark_case(72, 0.005, 0.01)
     container, mbs, counts = M.build_baseline(case)
     n, nb = counts["segments"], counts["band_nodes"]
-    assert (n, nb) == (60, 180) and counts["springs"] == n + 2 * nb  # 3 band nodes per
+    assert (n, nb) == (72, 216) and counts["springs"] == n + 2 * nb  # 3 band nodes per
     # reduced segment (multibody.parameters)
     kinds = [mbs.GetObject(i)["objectType"] for i in range(mbs.systemData.NumberOfObjects())]
     assert kinds.count("ConnectorSpringDamper") == n + 2 * nb
@@ -113,12 +113,12 @@ def test_floor_is_the_models_own_system_with_the_given_force_function():
 
     from multibody.system import SOLVERS, solver_settings
 
-    case = M.benchmark_case(60, 0.005, 0.01)
+    case = M.benchmark_case(72, 0.005, 0.01)
     container, mbs, counts = M.build_baseline(case, force)
     kinds = [mbs.GetObject(i)["objectType"] for i in range(mbs.systemData.NumberOfObjects())]
     assert kinds.count("GenericODE2") == 1 and "ConnectorSpringDamper" not in kinds
     mbs.SolveDynamic(solver_settings(1e-5, 1e-6), solverType=SOLVERS["VelocityVerlet"])
-    assert calls and set(calls) == {3 * 60 + 2 * 180 + K.N_DRIVE}
+    assert calls and set(calls) == {3 * 72 + 2 * 216 + K.N_DRIVE}
 
 
 def _fake_result(points, memory=None):
@@ -144,19 +144,19 @@ def _point(n, cost, base):
 
 
 def test_targets_and_report_follow_the_budget():
-    pts = [_point(60, 30.0, 25.0), _point(120, 70.0, 50.0), _point(400, 320.0, 200.0)]
+    pts = [_point(72, 30.0, 25.0), _point(120, 70.0, 50.0), _point(400, 320.0, 200.0)]
     res = _fake_result(pts, {"n_elements": 400, "peak_rss_mb": 900.0, "end_time": 0.5,
                              "sample_period": 1e-4, "samples": 5001, "method": "equivalent"})
     t = res["targets"]
-    assert t["ratio_to_baseline_60"]["met"] is True          # 1.2
+    assert t["ratio_to_baseline_72"]["met"] is True          # 1.2
     assert t["ratio_to_baseline_400"]["met"] is False        # 1.6
-    assert t["wall_per_simulated_s_60"]["met"] is True
+    assert t["wall_per_simulated_s_72"]["met"] is True
     assert t["wall_per_simulated_s_400"]["met"] is False
-    assert t["slope_60_400"]["met"] is False and t["slope_60_400"]["value"] > 1.15
+    assert t["slope_72_400"]["met"] is False and t["slope_72_400"]["value"] > 1.15
     assert t["peak_rss_mb_400_0.5s"]["met"] is True
     assert t["step_halving_slip_change"]["met"] is None
     text, md = R.table(res), R.markdown(res)
-    for n in ("60", "120", "400"):
+    for n in ("72", "120", "400"):
         assert f"| {n} |" in md and n in text
     assert res["machine"]["cpu"] in md and "NOT met" in md
 
@@ -165,7 +165,7 @@ def test_report_survives_a_failed_and_a_substituted_point():
     failed = _point(41, None, 50.0)
     failed.update({"n_requested": 30, "force_function_share": None, "peak_rss_mb": None,
                    "refusal": "belt.n_elements = 30: too coarse", "errors": {"model": "x | boom"}})
-    res = _fake_result([failed, _point(60, 30.0, 25.0)])
+    res = _fake_result([failed, _point(72, 30.0, 25.0)])
     assert res["slope"] is None
     md = R.markdown(res)
     assert "41 (for 30)" in md and "boom" in md and "too coarse" in md

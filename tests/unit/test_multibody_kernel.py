@@ -33,7 +33,7 @@ def _conservative(par):
     return par
 
 
-@pytest.mark.parametrize("ratio, n", [(1.0, 60), (2.0, 90)])
+@pytest.mark.parametrize("ratio, n", [(1.0, 72), (2.0, 90)])
 def test_forces_are_the_gradient_of_the_potential(ratio, n):
     """f = -dV/dq by central differences at a perturbed state, transitions included: the
     contact laws conserve energy (a wrong sign or a missing term fails this)."""
@@ -79,7 +79,7 @@ def test_internal_forces_balance_momentum():
 
 
 @pytest.mark.parametrize("ratio, n", [
-    (1.0, 60), (2.0, 90),
+    (1.0, 72), (2.0, 90),
     pytest.param(0.8, 60, marks=pytest.mark.xfail(strict=False, reason=(
         "issue 12: with the wedge stiffness per segment r k (2.6 x 5e8) the t = 0 primary "
         "reaction at i = 0.8 is 0.79 of the clamp, not beta_p / beta_s = 1.06 (0.96 with the "
@@ -140,7 +140,7 @@ def test_a_changed_law_module_flushes_the_compiled_kernel(tmp_path):
     assert _refresh_stale_cache(stamp, lambda: flushed.append(1)) is False and flushed == [1]
 
 
-@pytest.mark.parametrize("ratio, n", [(1.0, 60), (2.0, 90), (1.0, 156)])
+@pytest.mark.parametrize("ratio, n", [(1.0, 72), (2.0, 90), (1.0, 156)])
 def test_only_the_wedge_loads_the_sheaves(ratio, n):
     """The moveable sheaves feel the elements' flanks and their clamping, nothing else: with the
     wedge switched off, the axial force on each sheave is exactly its clamping force (the band's
