@@ -82,7 +82,9 @@ def test_axial_load_tilts_the_groove_by_compliance_times_moment():
     the compliance times the moment of one sheave's axial load, M = sum N cos(alpha) R_g
     (cos phi, sin phi), and its magnitude is the closed form c F R sin(psi/2) / (psi/2) of a
     uniform load F over the wrap (variator.sheave.tilt_delta / 2) within the discretisation."""
-    case, params, layout, par, q, v, hint = _state(ELASTIC)
+    # the full belt (156 elements): a reduced belt's packed arc ends where its coarse pitch
+    # falls, which skews the load pattern (72 segments: its centroid 0.18 rad off the bisector)
+    case, params, layout, par, q, v, hint = _state(ELASTIC + ["belt.n_elements=156"])
     f, acc, seg = _eval(par, q, v, params.n_segments, hint)
     alpha = params.half_wedge_angle
     n = params.n_segments
@@ -103,16 +105,11 @@ def test_axial_load_tilts_the_groove_by_compliance_times_moment():
         # (D = R_g - y_F), and its axial reaction is N cos(alpha) D / r_ref: (D / r_ref)^2
         dref = rg - params.flank_offset
         flank = dref * dref / (dref * dref + params.flank_point_offset ** 2)
-        # the moment takes each segment's load at its pitch point's polar angle: the two flank
-        # points' own angles and shares differ near the tangent points (0.2 % at 60 segments,
-        # 1.8 % at 72, whose arc ends fall elsewhere on the reference shift)
-        assert tilt == pytest.approx(comp * moment * flank, rel=2.5e-2, abs=1e-9)
+        assert tilt == pytest.approx(comp * moment * flank, rel=2e-3, abs=1e-9)
         # the closed form of a uniform load over the wrap, the total axial reaction F
         force = acc[K.A_AXIAL_P + j]
         closed = 0.5 * SH.tilt_delta(comp, force, rg, layout.wraps[j])
-        # (the packed arc's load is not uniform at its ends: 9 % below the closed form at 72
-        # segments, whose arc ends carry less of the load)
-        assert np.hypot(*tilt) == pytest.approx(closed, rel=0.12)
+        assert np.hypot(*tilt) == pytest.approx(closed, rel=0.05)
         # the tilt opens the groove most at the middle of the wrap (cos(phi - phi_c), phi_c
         # the wrap's bisector: pi on the primary, 0 on the secondary at i = 1)
         theta_c = math.atan2(tilt[1], tilt[0])
