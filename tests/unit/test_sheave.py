@@ -82,7 +82,9 @@ def test_axial_load_tilts_the_groove_by_compliance_times_moment():
     the compliance times the moment of one sheave's axial load, M = sum N cos(alpha) R_g
     (cos phi, sin phi), and its magnitude is the closed form c F R sin(psi/2) / (psi/2) of a
     uniform load F over the wrap (variator.sheave.tilt_delta / 2) within the discretisation."""
-    case, params, layout, par, q, v, hint = _state(ELASTIC)
+    # the full belt (156 elements): a reduced belt's packed arc ends where its coarse pitch
+    # falls, which skews the load pattern (72 segments: its centroid 0.18 rad off the bisector)
+    case, params, layout, par, q, v, hint = _state(ELASTIC + ["belt.n_elements=156"])
     f, acc, seg = _eval(par, q, v, params.n_segments, hint)
     alpha = params.half_wedge_angle
     n = params.n_segments
