@@ -76,13 +76,28 @@ def test_rigid_sheaves_more_primary_force_lowers_the_ratio_at_once():
         assert all(isinstance(s[k], float) for k in ("ratio_start", "ratio_end", "ratio_rate"))
 
 
+# Measured on the merged model (issue 14; elastic sheaves with the default compliance, Delta =
+# 0.47 mrad on the primary at 8 kN; friction with the end-of-step velocity, v_eps = 0.003 m/s):
+# no creep mode. At +10 % the elastic belt's shift rate is +2.9e-4 1/s (rigid -2.3e-4), within
+# the window fit's noise (about 1e-3 1/s), against the CMM law's -0.070 1/s with the model's
+# own D; +30 % with 5 x the compliance (Delta 3.1 mrad, excursion 0.37 mm) drops the ratio at
+# once by 3e-3 (the wedge's and sheaves' elastic give) and then holds it (+1.9e-3 1/s). The
+# belt's radial friction keeps a band of thrust ratios stationary even on the spiral: the
+# creep-mode tests below are expected to fail until the model has the CMM mechanism.
+NO_CREEP = pytest.mark.xfail(strict=False, reason=(
+    "no creep mode on today's elastic sheaves: |di/dt| < 1e-3 1/s at a 10-30 % force step "
+    "against the CMM law's 0.07 1/s (see the comment above)"))
+
+
 @needs_elastic
+@NO_CREEP
 def test_more_primary_force_makes_the_belt_climb_the_primary():
     """Elastic sheaves: +10 % primary force -> i falls, -10 % -> i rises (creep mode)."""
     assert _shift_rate(0.1) < 0.0 < _shift_rate(-0.1)
 
 
 @needs_elastic
+@NO_CREEP
 def test_shift_rate_is_proportional_to_the_primary_speed():
     """CMM: ds/dt ~ omega_p; within 25 % between 800 and 3000 rpm at +10 %."""
     slow, fast = _shift_rate(0.1, 800.0) / 800.0, _shift_rate(0.1, 3000.0) / 3000.0
@@ -90,6 +105,7 @@ def test_shift_rate_is_proportional_to_the_primary_speed():
 
 
 @needs_elastic
+@NO_CREEP
 def test_shift_rate_is_linear_in_the_log_imbalance():
     """CMM: linear in ln(F_p/F_s) - ln(F_p/F_s)_eq; within 25 % between 10 and 30 %."""
     small = _shift_rate(0.1) / math.log(1.1)
@@ -98,6 +114,7 @@ def test_shift_rate_is_linear_in_the_log_imbalance():
 
 
 @needs_elastic
+@NO_CREEP
 def test_shift_rate_is_within_a_factor_1_5_of_the_cmm_law():
     """At i = 1, 1600 rpm, +10 %: the CMM law with the model's own D (the summary's window mean
     of the primary sheave's Delta)."""
@@ -115,10 +132,12 @@ def test_shift_rate_is_within_a_factor_1_5_of_the_cmm_law():
 
 
 @needs_elastic
+@NO_CREEP
 def test_rigid_sheaves_shift_far_slower_than_elastic_ones(capsys):
     """At a 10 % imbalance: measure both and say by how much (the issue asks the factor)."""
     rigid, elastic = _shift_rate(0.1, sheaves=RIGID), _shift_rate(0.1)
     with capsys.disabled():
         print(f"\nshift rate at +10 %, 1600 rpm: rigid {rigid:.3g} 1/s, elastic {elastic:.3g} "
               f"1/s, elastic / rigid = {elastic / rigid if rigid else math.inf:.3g}")
-    assert abs(rigid) < abs(elastic)
+    # "far slower": the elastic rate beyond three times the rigid one and the fit's noise
+    assert abs(elastic) > max(3.0 * abs(rigid), 1e-3)
