@@ -29,7 +29,7 @@ def slip_limit_torque(case):
             / math.cos(v.half_wedge_angle))
 
 
-def loaded(fraction, *extra, ratio=1.0, n=60, end=0.2, window=0.08):
+def loaded(fraction, *extra, ratio=1.0, n=72, end=0.2, window=0.08):
     case = load_case(overrides=[f"operating.ratio={ratio}", f"belt.n_elements={n}"])
     torque = fraction * slip_limit_torque(case)
     return [f"operating.ratio={ratio}", f"belt.n_elements={n}", f"solver.end_time={end}",
@@ -116,8 +116,12 @@ def test_overload_slips_grossly():
 def test_halving_the_step_changes_slip_and_tension_little():
     """Convergence: halving the step changes steady slip by < 5 % (or 0.05 percentage points)
     and the band tension by < 2 %."""
+    from multibody.simulate import run_step
+    from pushbelt.bind import belt_inputs
+
+    h = run_step(belt_inputs(load_case(overrides=loaded(0.4))))[0]  # the "auto" step
     _, _, a = run(loaded(0.4))
-    _, _, b = run(loaded(0.4, "solver.step_size=5e-7"))
+    _, _, b = run(loaded(0.4, f"solver.step_size={h / 2!r}"))
     assert abs(a["slip"] - b["slip"]) < max(0.05 * abs(b["slip"]), 5e-4)
     for key in ("band_tension_max", "band_tension_min"):
         assert a[key] == pytest.approx(b[key], rel=0.02)
@@ -166,7 +170,7 @@ def _tension_against_analytic(ratio, n, step):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("ratio, n, step", [
-    pytest.param(1.0, 60, 1e-6, marks=pytest.mark.xfail(strict=False, reason=(
+    pytest.param(1.0, 72, 5.5e-7, marks=pytest.mark.xfail(strict=False, reason=(
         "at exactly i = 1 the analytic band model has no band sliding (flat tension), while the "
         "belt's ~1 % slip makes the primary saddles run faster and the band slides over the "
         "driver's idle arc: measured max deviation 15.4 % over the active arcs"))),
@@ -190,9 +194,13 @@ def test_load_ramp_finds_the_slip_limit():
 @pytest.mark.slow
 def test_velocity_verlet_agrees_with_rk44():
     """VelocityVerlet is marked experimental in Exudyn: the same case with RK44 (4 stages,
-    forces at every stage) gives the same steady slip and torque."""
-    _, _, vv = run(loaded(0.4))
-    _, _, rk = run(loaded(0.4, "solver.integrator=RK44"))
+    forces at every stage) gives the same steady slip and torque. RK44 keeps the explicit
+    friction law, whose step limit falls with v_eps (at the default 0.003 m/s RK44 would need
+    about 1.6e-7 s): both run at 0.03 m/s, so the test also checks that Velocity Verlet's
+    implicit friction and RK44's explicit one agree."""
+    veps = "contact.friction_velocity=0.03"
+    _, _, vv = run(loaded(0.4, veps))
+    _, _, rk = run(loaded(0.4, veps, "solver.integrator=RK44"))
     assert vv["slip"] == pytest.approx(rk["slip"], rel=0.05)
     assert vv["torque_secondary"] == pytest.approx(rk["torque_secondary"], rel=0.01)
 

@@ -33,18 +33,16 @@ def summary(base, n):
 @pytest.mark.slow
 @pytest.mark.parametrize("ratio, fraction", [
     pytest.param(1.0, 0.8, marks=pytest.mark.xfail(strict=False, reason=(
-        "measured after the crown fix (the crowns no longer follow the sheave travel): 60 "
-        "segments, thrust ratio 1.155 vs 1.234 (-6.4 %), slack-strand tension 2190 vs 2337 N "
-        "(-6.3 %); slip, efficiency and torque within"))),
+        "measured (implicit friction, v_eps = 0.003 m/s, N >= 72): 72 segments, thrust ratio "
+        "+5.5 %, tight-strand tension -5.9 %; slip, efficiency and torque within (README)"))),
     pytest.param(1.0, 0.4, marks=pytest.mark.xfail(strict=False, reason=(
-        "measured: 60 segments lose 1.86 points of efficiency against the full belt at 0.4 x "
-        "(98.17 -> 96.31 %): radial sliding of the coarse polygon costs a fixed power, a larger "
-        "share at part load"))),
+        "measured: 72 segments, thrust ratio +8.7 %, strand tensions +8.7 / +6.7 %; slip, "
+        "torque and efficiency (-1.01 points) within"))),
     pytest.param(2.0, 0.4, marks=pytest.mark.xfail(strict=False, reason=(
-        "measured after the crown fix: 68 segments, slack-strand tension 1326 vs 1243 N "
-        "(+6.7 %); the rest within"))),
+        "measured: 72 segments (68 at the old limit: tight / slack +6.4 / +9.1 %)"))),
     pytest.param(2.0, 0.8, marks=pytest.mark.xfail(strict=False, reason=(
-        "measured: 68 segments, thrust ratio -5.7 %, slack-strand tension -6.8 %"))),
+        "measured at 68 segments: slip +15.3 %, tight / slack -9.8 / -7.2 %, windows not "
+        "steady"))),
 ])
 def test_smallest_allowed_belt_agrees_with_the_full_belt(ratio, fraction):
     base = load_case(None, {"operating.ratio": ratio, **RUN})
