@@ -87,12 +87,9 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
     worst_kind = 0
     status = OK
 
-    # the saddle crowns follow the running circles of the start state, not the sheave travel:
-    # a crown that followed it put the band's saddle load on the sheaves (1.9 kN closing the
-    # secondary of a 60-segment belt at 1.3 x the slip limit, so it carried more than
-    # 2 mu F R / cos(alpha)); the band never touches the sheaves
-    crown_radii = (par[P_RG0_P] - par[P_DELTA0_P], par[P_RG0_S] - par[P_DELTA0_S])
-    frames_and_crowns(q, scratch, seg_len, par[P_BAND_H], crown_radii, cx)
+    # the saddle crowns follow the running circles (band.crown_forces: without loading the
+    # sheaves, their work booked)
+    frames_and_crowns(q, scratch, seg_len, par[P_BAND_H], rrun, cx)
     (potential, p_diss, torque_belt_p, torque_belt_s, axial_p, axial_s, status, worst_pen,
      worst_idx, worst_kind) = wedge_forces(q, qd, f, seg_out, scratch, primary, secondary,
                                            wedge_law, potential, p_diss, status, worst_pen,
@@ -108,7 +105,7 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
     potential, p_diss, worst_pen, worst_idx, worst_kind, iters = saddle_forces(
         q, qd, f, hint, band_out, scratch, ib, saddle_law, potential, p_diss, worst_pen,
         worst_idx, worst_kind)
-    crown_forces(f, scratch)
+    p_crown = crown_forces(f, scratch, rgd_p, rgd_s)
     if elastic:  # the sheaves' own springs and dampers; held coordinates stay at 0
         potential, p_diss = sheave_elasticity(q, qd, f, par, ip, potential, p_diss)
     if wedge_law.h > 0.0:  # flank friction last: with every other force on the segments known
@@ -129,6 +126,7 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
     ratio_geo, clamp_p_des = ratio_controller(t, q[i_xp], seg_len, rrun_p, rrun_s, ta, par, acc)
     p_diss, clamp_p, clamp_s, p_clamp = sheave_clamping(f, par, i_xp, i_xs, qd[i_xp], qd[i_xs],
                                                         clamp_p_des, p_diss)
+    p_clamp += p_crown  # the groove motion's work on the crowns, booked with the sheaves' work
 
     # watchdog and bookkeeping
     status, worst_idx = watchdog(qd, n, par, status, worst_idx, worst_pen, worst_strain)

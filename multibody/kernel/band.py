@@ -19,7 +19,7 @@ import numba
 from multibody.kernel.penalty import penalty, point_velocity, smoothstep
 from multibody.kernel.slots import (B_SADDLE_FRICTION, B_SADDLE_NORMAL, B_SLIDE, B_TENSION,
                                     BAD_NUMBER, KIND_EAR, KIND_SADDLE, SC_COS, SC_DV_DKAPPA,
-                                    SC_KAPPA, SC_KAPPA_DX, SC_KAPPA_DY, SC_SIN)
+                                    SC_KAPPA, SC_KAPPA_DRUN_P, SC_KAPPA_DX, SC_KAPPA_DY, SC_SIN)
 
 
 class SaddleLaw(NamedTuple):
@@ -43,8 +43,8 @@ def frames_and_crowns(q, scratch, seg_len, bh, rrun, cx):
     """Once per segment and call: its direction (cos, sin) and its saddle crown curvature
     kappa = sum over the pulleys of (1 - w_a) / (R_run + h_b), w_a a smooth step in the distance
     past the running circle over zeta = l^2 / (8 R_run) (about half a segment's lift), with
-    kappa's gradient by the segment position. ``rrun`` are fixed crown radii (the start state's
-    running radii), so the crown depends on no sheave coordinate. Zeroes dV/dkappa."""
+    kappa's gradient by the segment position and by each running radius ``rrun`` (the current
+    ones, from the sheave travel). Zeroes dV/dkappa."""
     for k in range(scratch.shape[0]):
         x, y, th = q[3 * k], q[3 * k + 1], q[3 * k + 2]
         scratch[k, SC_COS] = math.cos(th)
@@ -62,6 +62,9 @@ def frames_and_crowns(q, scratch, seg_len, bh, rrun, cx):
             dk = -dwa / zeta / rb   # d kappa / d re
             gkx += dk * ddx / re
             gky += dk * y / re
+            # d kappa / d rrun (the running circle moves with the sheave travel)
+            dz = 8.0 * (re - 2.0 * rrun[jj]) / (seg_len * seg_len)
+            scratch[k, SC_KAPPA_DRUN_P + jj] = -(1.0 - wa) / (rb * rb) - dwa * dz / rb
         scratch[k, SC_KAPPA] = kappa
         scratch[k, SC_KAPPA_DX] = gkx
         scratch[k, SC_KAPPA_DY] = gky
@@ -335,11 +338,22 @@ def saddle_forces(q, qd, f, hint, band_out, scratch, ib, law,
 
 
 @numba.njit(cache=True, inline="always")
-def crown_forces(f, scratch):
+def crown_forces(f, scratch, rrun_rate_p, rrun_rate_s):
     """The crown's dependence on the segment position: f -= dV/dkappa grad(kappa)
-    (conservative; the crown radii are fixed, so no force on the sheaves)."""
+    (conservative). The crown also follows the running circles, but it is a device that gives a
+    coarse segment's saddle the arc the band runs on, not a contact with the sheaves: its
+    gradient by R_run is not applied to the sheaves (applied, it put the band's saddle load on
+    them: 1.9 kN closing the secondary of a 60-segment belt at 1.3 x the slip limit). Fixed at
+    the start state's circles instead, it pinned the belt radially (a segment outside its circle
+    loses its crown: about 30 N back per 10 um), so the ratio could not move under a force
+    step. The crown is a potential that moves with the running radii (rheonomic): the power it
+    exchanges, sum dV/dkappa dkappa/dR_run dR_run/dt, is returned for the energy balance."""
+    p_crown = 0.0
     for k in range(scratch.shape[0]):
         dvk = scratch[k, SC_DV_DKAPPA]
         if dvk != 0.0:
             f[3 * k] -= dvk * scratch[k, SC_KAPPA_DX]
             f[3 * k + 1] -= dvk * scratch[k, SC_KAPPA_DY]
+            p_crown += dvk * (scratch[k, SC_KAPPA_DRUN_P] * rrun_rate_p
+                              + scratch[k, SC_KAPPA_DRUN_P + 1] * rrun_rate_s)
+    return p_crown

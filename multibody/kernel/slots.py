@@ -90,7 +90,8 @@ A_T_LAST = 0             # time of the last call that advanced the integrals [s]
 A_WORK_IN = 1            # integral of the input power [J]
 A_WORK_OUT = 2           # integral of the brake power [J]
 A_WORK_DISS = 3          # integral of every dissipated power [J]
-A_WORK_CLAMP = 4         # integral of the clamping forces' power on the sheaves [J]
+A_WORK_CLAMP = 4         # integral of the clamping forces' power on the sheaves, and of the
+                         # crowns' share of the groove motion (band.crown_forces) [J]
 A_CTRL_INT = 5           # integral of the ratio controller's travel error [m s]
 A_STATUS = 6             # first watchdog status (OK, BAD_*), latched
 A_BAD_INDEX = 7          # segment index where it tripped
@@ -153,6 +154,8 @@ SC_N_FLANK = 6           # flank normal force N of the flank point (pulley j, si
 SC_N_FLANK_P1 = 7        # SC_N_FLANK + 2 j + i [N] (read by the implicit flank friction)
 SC_N_FLANK_S0 = 8
 SC_N_FLANK_S1 = 9
+SC_KAPPA_DRUN_P = 10     # d kappa / d R_run of the primary (the crown follows the running circle)
+SC_KAPPA_DRUN_S = 11     # the same for the secondary (SC_KAPPA_DRUN_P + 1)
 
 # --- drive coordinates, offsets from 3 n + 2 nb -----------------------------------------------
 D_THETA_P = 0            # primary pulley angle [rad]
@@ -200,7 +203,7 @@ B = {name: i for i, name in enumerate(BAND_COLS)}
 N_DRIVE = len(DRIVE_COORDS)
 # the laws index the secondary's column as the primary's + j (j = 0 primary, 1 secondary)
 assert S_WEDGE_S == S_WEDGE_P + 1 and S_FRIC_T_S == S_FRIC_T_P + 1 and S_SLIDE_S == S_SLIDE_P + 1
-assert S_FACE_TOP == S_FACE_ROCK + 1
+assert S_FACE_TOP == S_FACE_ROCK + 1 and SC_KAPPA_DRUN_S == SC_KAPPA_DRUN_P + 1
 assert KIND_NAMES[KIND_WEDGE] == "wedge" and KIND_NAMES[KIND_EAR] == "ear"
 
 

@@ -47,9 +47,14 @@ def test_forces_are_the_gradient_of_the_potential(ratio, n):
     q[3 * nseg:3 * nseg + 2 * nb] += rng.normal(0.0, 1e-6, 2 * nb)
     zero = np.zeros_like(v)
     f, acc, _, _ = _eval(par, q, zero, nseg, nb, hint)
+    # the crowns follow the running circles without loading the sheaves (band.crown_forces):
+    # the sheave travels miss exactly that share of -dV/dx
+    unapplied = _crown_share(par, q, zero, nseg, hint, params.half_wedge_angle)
     # check many coordinates: segments near the transitions and in the arcs, band nodes
     idx = list(range(0, 3 * nseg)) + list(range(3 * nseg, 3 * nseg + 2 * nb, 7))
-    idx += [q.size - K.N_DRIVE + K.D_X_P, q.size - K.N_DRIVE + K.D_X_S]  # the sheave travels
+    sheaves = [q.size - K.N_DRIVE + K.D_X_P, q.size - K.N_DRIVE + K.D_X_S]
+    idx += sheaves
+    assert max(abs(u) for u in unapplied) > 1e-3  # the crowns do depend on the sheave travel
     worst = 0.0
     for i in idx:
         step = 1e-9 if (i < 3 * nseg and i % 3 == 2) else 1e-10
@@ -59,10 +64,48 @@ def test_forces_are_the_gradient_of_the_potential(ratio, n):
         vp = _eval(par, qp, zero, nseg, nb, hint)[1][K.A_POTENTIAL]
         vm = _eval(par, qm, zero, nseg, nb, hint)[1][K.A_POTENTIAL]
         grad = (vp - vm) / (2 * step)
+        if i in sheaves:
+            grad -= unapplied[sheaves.index(i)]
         scale = max(1.0, abs(f[i]))
         worst = max(worst, abs(f[i] + grad) / scale)
         assert abs(f[i] + grad) < 2e-3 * scale + 1e-2, (i, f[i], -grad)
     assert worst < 2e-3
+
+
+def _crown_share(par, q, v, n, hint, alpha):
+    """dV/dx of each sheave travel through the crowns (sum dV/dkappa dkappa/dR_run
+    dR_run/dx, dR_run/dx = 1 / (2 tan alpha)): what crown_forces leaves off the sheaves."""
+    buf = K.make_buffers(par, n, hint)
+    K.belt_forces(0.0, q, v, *buf)
+    sc = buf.scratch
+    return [float(np.sum(sc[:, K.SC_DV_DKAPPA] * sc[:, K.SC_KAPPA_DRUN_P + j]))
+            / (2.0 * np.tan(alpha)) for j in range(2)]
+
+
+def test_the_crowns_work_on_a_moving_groove_is_booked():
+    """With only the sheaves moving (velocities v_x, every other velocity 0, no clamping), the
+    stored energy changes at dV/dt = -f_x . v_x + P_crown: the kernel books P_crown (the crowns'
+    rheonomic power) with the clamping power, so the energy balance closes."""
+    case, params, layout, par, q, v, hint = _state()
+    par = _conservative(par)
+    # flank points at the pitch point's place: the tangent-point reference shift (a device too,
+    # whose dependence on the running radii through the tangent points is neither applied nor
+    # booked: a few N on the sheaves) is then zero, so only the crowns' share is left
+    par[K.P_FLANK_X] = 0.0
+    n, nb = params.n_segments, params.n_band_nodes
+    ix = [q.size - K.N_DRIVE + K.D_X_P, q.size - K.N_DRIVE + K.D_X_S]
+    vel = np.zeros_like(v)
+    vel[ix[0]], vel[ix[1]] = 1e-3, -2e-3
+    f, acc, _, _ = _eval(par, q, vel, n, nb, hint)
+    assert acc[K.A_CLAMP_P] == 0.0 and acc[K.A_CLAMP_S] == 0.0
+    dt = 1e-7
+    vp = _eval(par, q + dt * vel, np.zeros_like(v), n, nb, hint)[1][K.A_POTENTIAL]
+    vm = _eval(par, q - dt * vel, np.zeros_like(v), n, nb, hint)[1][K.A_POTENTIAL]
+    dv_dt = (vp - vm) / (2 * dt)
+    applied = sum(f[i] * vel[i] for i in ix)
+    p_crown = acc[K.A_POWER_CLAMP]
+    assert abs(p_crown) > 1e-4  # the crowns do exchange work with a moving groove
+    assert p_crown == pytest.approx(dv_dt + applied, rel=2e-3, abs=1e-6)
 
 
 def test_internal_forces_balance_momentum():
