@@ -2,6 +2,7 @@
 and the start state is the equilibrium the layout intends (no Exudyn run needed)."""
 import numpy as np
 import pytest
+from kernel_checks import crown_share
 
 from multibody import kernel as K
 from multibody.simulate import _initial_hints, initial_coordinates, prepare
@@ -49,7 +50,7 @@ def test_forces_are_the_gradient_of_the_potential(ratio, n):
     f, acc, _, _ = _eval(par, q, zero, nseg, nb, hint)
     # the crowns follow the running circles without loading the sheaves (band.crown_forces):
     # the sheave travels miss exactly that share of -dV/dx
-    unapplied = _crown_share(par, q, zero, nseg, hint, params.half_wedge_angle)
+    unapplied = crown_share(par, q, zero, nseg, hint, params.half_wedge_angle)
     # check many coordinates: segments near the transitions and in the arcs, band nodes
     idx = list(range(0, 3 * nseg)) + list(range(3 * nseg, 3 * nseg + 2 * nb, 7))
     sheaves = [q.size - K.N_DRIVE + K.D_X_P, q.size - K.N_DRIVE + K.D_X_S]
@@ -70,16 +71,6 @@ def test_forces_are_the_gradient_of_the_potential(ratio, n):
         worst = max(worst, abs(f[i] + grad) / scale)
         assert abs(f[i] + grad) < 2e-3 * scale + 1e-2, (i, f[i], -grad)
     assert worst < 2e-3
-
-
-def _crown_share(par, q, v, n, hint, alpha):
-    """dV/dx of each sheave travel through the crowns (sum dV/dkappa dkappa/dR_run
-    dR_run/dx, dR_run/dx = 1 / (2 tan alpha)): what crown_forces leaves off the sheaves."""
-    buf = K.make_buffers(par, n, hint)
-    K.belt_forces(0.0, q, v, *buf)
-    sc = buf.scratch
-    return [float(np.sum(sc[:, K.SC_DV_DKAPPA] * sc[:, K.SC_KAPPA_DRUN_P + j]))
-            / (2.0 * np.tan(alpha)) for j in range(2)]
 
 
 def test_the_crowns_work_on_a_moving_groove_is_booked():
