@@ -33,16 +33,16 @@ def summary(base, n):
 @pytest.mark.slow
 @pytest.mark.parametrize("ratio, fraction", [
     pytest.param(1.0, 0.8, marks=pytest.mark.xfail(strict=False, reason=(
-        "measured (implicit friction, v_eps = 0.003 m/s, N >= 72): 72 segments, thrust ratio "
-        "+5.5 %, tight-strand tension -5.9 %; slip, efficiency and torque within (README)"))),
-    pytest.param(1.0, 0.4, marks=pytest.mark.xfail(strict=False, reason=(
-        "measured: 72 segments, thrust ratio +8.7 %, strand tensions +8.7 / +6.7 %; slip, "
-        "torque and efficiency (-1.01 points) within"))),
+        "measured on the final model (crowns following the running circles): 72 segments, "
+        "tight-strand tension -5.1 % (5 % allowed); slip -10 %, torque +0.96 %, thrust ratio "
+        "-4.3 %, slack -1.7 % within; the full belt's window still drifts"))),
+    (1.0, 0.4),  # within every tolerance at 72 segments since the crown fix (README)
     pytest.param(2.0, 0.4, marks=pytest.mark.xfail(strict=False, reason=(
-        "measured: 72 segments (68 at the old limit: tight / slack +6.4 / +9.1 %)"))),
+        "not re-measured on the final model; before the crown fix 68 segments missed the strand "
+        "tensions by +6.4 / +9.1 %"))),
     pytest.param(2.0, 0.8, marks=pytest.mark.xfail(strict=False, reason=(
-        "measured at 68 segments: slip +15.3 %, tight / slack -9.8 / -7.2 %, windows not "
-        "steady"))),
+        "measured on the final model: 72 segments, neither window steady (slip +27 %, strands "
+        "-9 / -15 %)"))),
 ])
 def test_smallest_allowed_belt_agrees_with_the_full_belt(ratio, fraction):
     base = load_case(None, {"operating.ratio": ratio, **RUN})
