@@ -2,7 +2,7 @@
 and the start state is the equilibrium the layout intends (no Exudyn run needed)."""
 import numpy as np
 import pytest
-from kernel_checks import crown_share
+from kernel_checks import assert_forces_are_the_gradient, crown_share
 
 from multibody import kernel as K
 from multibody.simulate import _initial_hints, initial_coordinates, prepare
@@ -56,21 +56,10 @@ def test_forces_are_the_gradient_of_the_potential(ratio, n):
     sheaves = [q.size - K.N_DRIVE + K.D_X_P, q.size - K.N_DRIVE + K.D_X_S]
     idx += sheaves
     assert max(abs(u) for u in unapplied) > 1e-3  # the crowns do depend on the sheave travel
-    worst = 0.0
-    for i in idx:
-        step = 1e-9 if (i < 3 * nseg and i % 3 == 2) else 1e-10
-        qp, qm = q.copy(), q.copy()
-        qp[i] += step
-        qm[i] -= step
-        vp = _eval(par, qp, zero, nseg, nb, hint)[1][K.A_POTENTIAL]
-        vm = _eval(par, qm, zero, nseg, nb, hint)[1][K.A_POTENTIAL]
-        grad = (vp - vm) / (2 * step)
-        if i in sheaves:
-            grad -= unapplied[sheaves.index(i)]
-        scale = max(1.0, abs(f[i]))
-        worst = max(worst, abs(f[i] + grad) / scale)
-        assert abs(f[i] + grad) < 2e-3 * scale + 1e-2, (i, f[i], -grad)
-    assert worst < 2e-3
+    assert_forces_are_the_gradient(
+        f, q, idx, lambda qq: _eval(par, qq, zero, nseg, nb, hint)[1][K.A_POTENTIAL],
+        lambda i: 1e-9 if (i < 3 * nseg and i % 3 == 2) else 1e-10,
+        dict(zip(sheaves, unapplied)))
 
 
 def test_the_crowns_work_on_a_moving_groove_is_booked():

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from kernel_checks import crown_share
+from kernel_checks import assert_forces_are_the_gradient, crown_share
 
 from multibody import kernel as K
 from multibody.simulate import _initial_hints, initial_coordinates, prepare
@@ -64,20 +64,10 @@ def test_elastic_forces_are_the_gradient_of_the_potential():
     unapplied = crown_share(par, q, zero, n, hint, params.half_wedge_angle)
     idx = list(range(3 * n)) + sheaves
     idx += [_def_index(q, j) + m for j in range(2) for m in range(3)]
-    worst = 0.0
-    for i in idx:
-        step = 1e-9 if (i < 3 * n and i % 3 == 2) or i >= q.size - 6 else 1e-10
-        qp, qm = q.copy(), q.copy()
-        qp[i] += step
-        qm[i] -= step
-        grad = (_eval(par, qp, zero, n, hint)[1][K.A_POTENTIAL]
-                - _eval(par, qm, zero, n, hint)[1][K.A_POTENTIAL]) / (2 * step)
-        if i in sheaves:
-            grad -= unapplied[sheaves.index(i)]
-        scale = max(1.0, abs(f[i]))
-        worst = max(worst, abs(f[i] + grad) / scale)
-        assert abs(f[i] + grad) < 2e-3 * scale + 1e-2, (i, f[i], -grad)
-    assert worst < 2e-3
+    assert_forces_are_the_gradient(
+        f, q, idx, lambda qq: _eval(par, qq, zero, n, hint)[1][K.A_POTENTIAL],
+        lambda i: 1e-9 if (i < 3 * n and i % 3 == 2) or i >= q.size - 6 else 1e-10,
+        dict(zip(sheaves, unapplied)))
     # the deformation coordinates are loaded (the check above is not trivially 0 = 0)
     assert min(abs(f[_def_index(q, j) + 1]) for j in range(2)) > 10.0
 
