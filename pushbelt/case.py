@@ -272,9 +272,10 @@ class SolverSection(Section):
     step_size: float = param(
         AUTO, "auto: the model's stable-step estimate (multibody.simulate.step_limits) times "
         "0.8 for the band chain and contacts (60 segments: estimate 8.7e-7 s, 0.95 x runs, "
-        "1.05 x diverges) and 0.5 for the friction regularisation (48 kN: power balance "
-        "-4.3 % at 0.8, -0.05 % at 0.6), the smaller, rounded down to whole steps per "
-        "sample_period (6.94e-7 s for the default case); a number overrides it", "s", 1e-10,
+        "1.05 x diverges) and, where the friction is explicit (multi-stage schemes), 0.5 for "
+        "the friction regularisation (48 kN: power balance -4.3 % at 0.8, -0.05 % at 0.6), the "
+        "smaller, rounded down to whole steps per sample_period (5.95e-7 s for the default "
+        "case); a number overrides it", "s", 1e-10,
         1e-2, auto=True)
     sample_period: float = param(1e-4, "chosen", "s", 1e-9, 10.0)
     steady_window: float = param(
