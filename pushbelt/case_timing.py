@@ -163,7 +163,7 @@ def resolve_timing(operating, solver) -> Timing:
         raise CaseError("solver.steady_window", window,
                         f"{what} {MIN_WINDOW_SAMPLES} samples of solver.sample_period = "
                         f"{solver.sample_period:g} s; set solver.sample_period <= "
-                        f"{_down(w / MIN_WINDOW_SAMPLES)} s or {longer}")
+                        f"{_down(w / MIN_WINDOW_SAMPLES * (1.0 - 1e-9))} s or {longer}")
     return Timing(end_time=T, load_ramp_start=_tidy(s, "operating.load_ramp_start" in auto),
                   load_ramp_duration=_tidy(d, "operating.load_ramp_duration" in auto),
                   steady_window=_tidy(w, "solver.steady_window" in auto), auto=auto)

@@ -174,3 +174,14 @@ def test_the_end_time_named_for_a_short_auto_window_after_an_explicit_ramp_is_en
     assert_run_phases(Case().with_({**data, "solver.end_time": named}))
     with pytest.raises(CaseError, match="fewer than 10 samples"):
         Case().with_({**data, "solver.end_time": 0.99 * named})
+
+
+def test_the_sample_period_named_for_a_short_window_is_strictly_enough():
+    """Found by the property test: 0.0048 s / 10 named 0.00048 s, whose ten samples are
+    0.0048000000000000004 s in floating point, more than the window; the period named now
+    gives ten samples within it."""
+    data = {"solver.end_time": 0.012, "solver.sample_period": 5e-4}
+    with pytest.raises(CaseError) as err:
+        Case().with_(data)
+    named = [v for k, _, v in _fixes(str(err.value)) if k == "solver.sample_period"][0]
+    assert_run_phases(Case().with_({**data, "solver.sample_period": named}))
