@@ -661,7 +661,7 @@ class _BeltRun:
         if self.state.get("stop") == "incomplete":
             return "incomplete", f"interrupted at t = {t_stop:.6g} s ({self.stop.reason})"
         return "diverged", _divergence_message(acc, t_stop, self.state.get("stop"), cause or err,
-                                               self.h, self.params, self.layout,
+                                               self.h, self.meta["stable_step"],
                                                self.buf.band_out, self.buf.hint)
 
 
@@ -673,9 +673,9 @@ def _warn_above_stable_step(h, limits) -> None:
         warnings.warn(step_warning(h, limit, auto_target(limits)), stacklevel=4)
 
 
-def _divergence_message(acc, t_stop, reason, err, h, params, layout, band_out, hint) -> str:
-    """When, what and where the run failed, the likely cause and a step that would work."""
-    limit = stable_step(params, layout)
+def _divergence_message(acc, t_stop, reason, err, h, limit, band_out, hint) -> str:
+    """When, what and where the run failed, the likely cause and a step that would work;
+    ``limit``: the run's own stable-step estimate (its friction scheme and sheaves included)."""
     safe = 0.5 * limit
     advice = (f"likely cause: solver.step_size = {h:g} s is too large for the contact stiffness "
               f"(stable limit about {limit:.2g} s, below which \"auto\" chooses); try "
