@@ -148,6 +148,7 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
     if m.sum() < 2:
         out.update({k: None for k in keys + SHIFT_KEYS})
         out.update(dict.fromkeys(SPIRAL_KEYS))
+        out.update(dict.fromkeys(DITHER_KEYS))
         out["step_size"] = meta.get("step_size")
         out["warnings"] = run_warnings(meta, None, math.nan, 0)
         out["message"] = result.message or "the run stopped before the steady window"
@@ -199,6 +200,7 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
     out.update(fluctuations(result, w_start, w_end, fluctuation))
     out.update(shift_keys(result, m, out["thrust_ratio"]))
     out.update(spiral_running(result, m))
+    out.update(sliding_dither(result, m))
     if result.message:
         out["message"] = result.message
     return out
@@ -295,6 +297,54 @@ def spiral_running(result: BeltResult, mask) -> dict:
             continue
         a, b = dfm[mask][:, 3 * j + 1], dfm[mask][:, 3 * j + 2]
         out[f"sheave_delta_{side}"] = float(np.mean(2.0 * np.hypot(a, b)))
+    return out
+
+
+# sliding dither (issue 12): summary keys beyond CONTRACT.md's, [m/s]
+DITHER_KEYS = ("sliding_dither_primary", "sliding_dither_secondary")
+# wrap-angle bins for the dither's reference (the mean sliding speed at each place in the wrap)
+DITHER_BINS = 48
+
+
+def sliding_dither(result: BeltResult, mask) -> dict:
+    """RMS over the samples in ``mask`` of the in-wrap segments' tangential sliding speed
+    against each pulley (kernel column slide, the flank points' mean) about its mean at the
+    same place in the wrap (DITHER_BINS bins of wrap angle) [m/s]: the part of the sliding
+    that comes and goes with the segments passing the tangent points, not the steady creep
+    profile. Segments count where a flank point presses into the groove, more than one pitch
+    angle l / R inside both tangent points.
+
+    Why it is in the summary (docs/reduction.md, "What the excess is"): where this RMS is
+    several times the friction velocity, the regularised Coulomb law averages over the dither
+    and the mean creep that carries a given traction grows with it. Measured at i = 1, 0.8 x
+    the slip limit (8 kN, 1600 rpm): 7.7 mm/s on the secondary of the 156-element belt, 14 /
+    17 / 23 mm/s at 120 / 100 / 72 segments, and the slip excess follows it; at 0.4 x, 0.8
+    and 1.7 mm/s (156 / 72), where the reduced belt agrees. Spectrum: the harmonics of the
+    segment passing frequency v / p, none at the contact modes (about 24 kHz)."""
+    from multibody.kernel.slots import S_SLIDE_P, S_WEDGE_P
+    from variator.sheave import wrap_positions
+
+    meta = result.meta
+    out = dict.fromkeys(DITHER_KEYS, math.nan)
+    if not all(k in meta for k in ("r_running", "segment_length", "par")) or mask.sum() < 2:
+        return out
+    r_run = meta["r_running"]
+    cdist = meta["par"]["center_distance"]
+    pos = result.segment_pose[mask][:, :, :2].astype(float)
+    forces = result.segment_forces[mask]
+    for j, key in enumerate(DITHER_KEYS):
+        margin = meta["segment_length"] / r_run[j]
+        angle, _, inside = wrap_positions(pos, j, r_run, cdist, margin)
+        inside &= forces[:, :, S_WEDGE_P + j] > 0.0
+        if inside.sum() < 2 * DITHER_BINS:
+            continue
+        a = angle[inside]
+        v = forces[:, :, S_SLIDE_P + j][inside].astype(float)
+        edges = np.linspace(a.min(), a.max() + 1e-12, DITHER_BINS + 1)
+        b = np.clip(np.searchsorted(edges, a, side="right") - 1, 0, DITHER_BINS - 1)
+        count = np.bincount(b, minlength=DITHER_BINS)
+        bin_mean = np.bincount(b, weights=v, minlength=DITHER_BINS) / np.maximum(count, 1)
+        out[key] = float(np.sqrt(np.mean((v - bin_mean[b]) ** 2)))
     return out
 
 

@@ -20,15 +20,20 @@ QUANTITIES = ("slip", "torque_secondary", "efficiency", "thrust_ratio", "band_te
 # band tension at the wrap ends: the window means over the tight and the slack strand (from the
 # run's results; band_tension_max / min are means of the largest / smallest link tension, peak
 # values that depend on the band chain's discretisation)
-EXTRA = ("band_tension_min", "band_tension_tight", "band_tension_slack")
+EXTRA = ("band_tension_min", "band_tension_tight", "band_tension_slack",
+         # the in-wrap segments' sliding dither (multibody.result.sliding_dither): a reduced
+         # belt whose dither is several times the full belt's creeps more (docs/reduction.md)
+         "sliding_dither_primary", "sliding_dither_secondary")
 COLUMNS = ("n_elements", "step_size", *QUANTITIES, "wall_time",
            *(f"{q}_rel_diff" for q in QUANTITIES),
            *(c for q in EXTRA for c in (q, f"{q}_rel_diff")), "status", "simulated_time",
            "wall_per_simulated_s")
 UNITS = {"slip": "%", "torque_secondary": "N m", "efficiency": "%", "thrust_ratio": "-",
          "band_tension_max": "N", "band_tension_min": "N", "band_tension_tight": "N",
-         "band_tension_slack": "N", "gap_total": "mm"}
-SCALE = {"slip": 100.0, "efficiency": 100.0, "gap_total": 1e3}
+         "band_tension_slack": "N", "gap_total": "mm", "sliding_dither_primary": "mm/s",
+         "sliding_dither_secondary": "mm/s"}
+SCALE = {"slip": 100.0, "efficiency": 100.0, "gap_total": 1e3, "sliding_dither_primary": 1e3,
+         "sliding_dither_secondary": 1e3}
 # issue 12's must-holds against the physical count: (relative, absolute) - within either
 TOLERANCES = {
     "slip": (0.15, 0.002),              # 15 % relative or 0.2 percentage points
@@ -141,7 +146,8 @@ def markdown(rows, title="Reduction study", notes=()) -> str:
              "efficiency 1.5 points, secondary torque 1 %, thrust ratio 5 %, band tension at the "
              "wrap ends (tight and slack strand means) 5 %.", ""]
     head = ["N", "step [s]", *(f"{q} [{UNITS[q]}]" for q in QUANTITIES),
-            "band_tension_min [N]", "tight strand [N]", "slack strand [N]", "wall [s]",
+            "band_tension_min [N]", "tight strand [N]", "slack strand [N]",
+            "sliding dither primary [mm/s]", "sliding dither secondary [mm/s]", "wall [s]",
             "wall per simulated s", "within tolerances"]
     lines.append("| " + " | ".join(head) + " |")
     lines.append("|" + "---|" * len(head))
@@ -154,7 +160,7 @@ def markdown(rows, title="Reduction study", notes=()) -> str:
             text = "reference"
         cells = [str(r["n_elements"]), _fmt("", r["step_size"]),
                  *(_fmt(q, r[q]) for q in QUANTITIES),
-                 *(_fmt("", r.get(q)) for q in EXTRA),
+                 *(_fmt(q, r.get(q)) for q in EXTRA),
                  _fmt("", r["wall_time"]), _fmt("", r["wall_per_simulated_s"]), text]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "Relative differences to the largest N:", ""]

@@ -174,10 +174,22 @@ def flank_band(ctx: RunContext) -> list:
             f"secondary {_f(v['spin_point_secondary'], '+.4g', 1e3, ' mm')}",
             "- analytic (eq. 11) common spin offset from the model's speed ratio: "
             + (f"x_spin = {1e3 * x_spin:+.4g} mm" if x_spin is not None else
-               "undefined: at i_geo near 1 equal radii cannot carry slip in eq. 11"), "",
+               "undefined: at i_geo near 1 equal radii cannot carry slip in eq. 11"),
+            sliding_dither_line(ctx), "",
             Figure("flank_sliding.png", "Sliding across the flank band",
                    partial(PL.plot_flank_sliding, ctx.an,
                            radii={"primary": r_p, "secondary": r_s}, x_spin_analytic=x_spin))]
+
+
+def sliding_dither_line(ctx: RunContext) -> str:
+    """The summary's sliding dither beside the friction velocity (docs/reduction.md: where the
+    dither is several times v_eps, the mean creep that carries a traction grows with it)."""
+    s = ctx.run.summary or {}
+    v_eps = ctx.run.case_value("contact.friction_velocity")
+    return ("- sliding dither of the in-wrap segments (RMS about the mean at the same place in "
+            f"the wrap): primary {_f(s.get('sliding_dither_primary'), '.3g', 1e3, ' mm/s')}, "
+            f"secondary {_f(s.get('sliding_dither_secondary'), '.3g', 1e3, ' mm/s')}; friction "
+            f"velocity {_f(v_eps, '.3g', 1e3, ' mm/s')}")
 
 
 def thrust_ratio(ctx: RunContext) -> list:

@@ -46,10 +46,11 @@ THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
 FIXED_COLUMNS = ("point_id", "model")
 RESULT_COLUMNS = ("status", "error", "wall_time")
 # summary keys of a multibody run added after the first sweep tables: the step the run used and
-# its warnings, the ratio shifting keys (multibody.result.SHIFT_KEYS, issue 14) (an older folder
-# keeps its header without them, see SweepTable's ``added``)
+# its warnings, the ratio shifting keys (multibody.result.SHIFT_KEYS, issue 14), the sliding
+# dither (multibody.result.DITHER_KEYS, issue 12) (an older folder keeps its header without
+# them, see SweepTable's ``added``)
 RUN_COLUMNS = ("step_size", "warnings", "ratio_start", "ratio_end", "ratio_rate",
-               "thrust_ratio_equilibrium")
+               "thrust_ratio_equilibrium", "sliding_dither_primary", "sliding_dither_secondary")
 
 
 # --- one point ------------------------------------------------------------------------------------
