@@ -317,10 +317,12 @@ def sliding_dither(result: BeltResult, mask) -> dict:
     Why it is in the summary (docs/reduction.md, "What the excess is"): where this RMS is
     several times the friction velocity, the regularised Coulomb law averages over the dither
     and the mean creep that carries a given traction grows with it. Measured at i = 1, 0.8 x
-    the slip limit (8 kN, 1600 rpm): 7.7 mm/s on the secondary of the 156-element belt, 14 /
-    17 / 23 mm/s at 120 / 100 / 72 segments, and the slip excess follows it; at 0.4 x, 0.8
-    and 1.7 mm/s (156 / 72), where the reduced belt agrees. Spectrum: the harmonics of the
-    segment passing frequency v / p, none at the contact modes (about 24 kHz)."""
+    the slip limit (8 kN, 1600 rpm), on the secondary: 13 mm/s for the 156-element belt, 38 /
+    44 / 48 mm/s at 120 / 100 / 72 segments, and the slip excess follows it; at 0.4 x, 1.2 and
+    3.0 mm/s (156 / 72), where the reduced belt agrees. Spectrum: the harmonics of the segment
+    passing frequency v / p, none at the contact modes (about 24 kHz). On a driving pulley the
+    active arc's sliding moves with the segments' phase and counts too (primary: 22 / 36 mm/s
+    at 0.4 x)."""
     from multibody.kernel.slots import S_SLIDE_P, S_WEDGE_P
     from variator.sheave import wrap_positions
 
