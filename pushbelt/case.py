@@ -156,7 +156,10 @@ class ContactSection(Section):
         "with the end-of-step velocity so v_eps no longer sets the step): slip 1.260 / 1.026 / "
         "0.956 / 0.914 % at 0.03 / 0.01 / 0.003 / 0.001 m/s, so the regularisation's creep is "
         "about 0.06 points of slip at 0.003 (below the 0.1 asked) and 0.35 at the former 0.03; "
-        "the cost per step is the same", "m/s", 1e-5, 1.0)
+        "72 segments: 0.892 / 0.849 / 0.832 % at 0.003 / 0.001 / 0.0003 m/s. At 0.8 x the creep "
+        "is the segments' sliding dither instead (docs/reduction.md): 72 segments slip 4.42 / "
+        "3.95 / 4.23 % at 0.03 / 0.003 / 0.001 m/s, so a lower v_eps buys nothing there; the "
+        "cost per step is the same", "m/s", 1e-5, 1.0)
     band_damping_ratio: float = param(0.05, "DESIGN: about 5 % of critical per link", "", 0.0, 2.0)
 
 
