@@ -73,11 +73,13 @@ def _mean(x) -> float:
 # says so in its `warnings`.
 POWER_BALANCE_LIMIT = 0.01
 STEADY_SLIP_DRIFT = 2e-3
-# A reduced belt (fewer segments than physical elements) near its slip limit: at 0.4 x the slip
-# limit 2 mu F R / cos(alpha) the smallest allowed belt agrees with the full belt, at 0.8 x it
-# slips 34-47 % more (i = 0.8 and 1; 120 segments still +22 %: README, "Reduced belts"). Above
-# this fraction of mu on either pulley (halfway between the two loads measured) the summary says so.
-REDUCED_TRACTION_LIMIT = 0.6
+# A reduced belt (fewer segments than physical elements) near its slip limit: measured at i = 1
+# (72 segments against the full belt, README "Reduced belts"), within every tolerance at 0.4 and
+# 0.5 x the slip limit 2 mu F R / cos(alpha) (slip +13 / +15 %), not from 0.6 x on (slip +24 /
+# +35 / +47 % at 0.6 / 0.7 / 0.8 x; i = 0.8 at 0.8 x +34 %): the segments' sliding dither
+# (sliding_dither) grows past several times the friction velocity. Above this fraction of mu
+# on either pulley (the largest load measured within) the summary says so.
+REDUCED_TRACTION_LIMIT = 0.5
 
 
 def slip_drift(result: BeltResult, mask) -> float:
@@ -125,8 +127,8 @@ def reduction_warnings(meta: dict, traction_primary, traction_secondary) -> list
         return []
     return [f"reduced belt ({n} segments for {physical} elements) at {used:.2f} x the slip "
             f"limit: beyond {REDUCED_TRACTION_LIMIT:g} x a reduced belt slips more than the full "
-            f"belt (at 0.8 x the smallest allowed belt by 34-47 %); run belt.n_elements = "
-            f"{physical} for slip near the limit"]
+            f"belt (the smallest allowed belt by 24 % at 0.6 x, 34-47 % at 0.8 x: its segments' "
+            f"sliding dither); run belt.n_elements = {physical} for slip near the limit"]
 
 
 def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:

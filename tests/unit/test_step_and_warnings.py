@@ -126,11 +126,13 @@ def test_the_limits_are_the_stated_ones():
 
 
 def test_a_reduced_belt_near_its_slip_limit_is_flagged_the_full_belt_not():
-    """Beyond 0.6 x mu of traction on either pulley a reduced belt's slip is not the full
-    belt's (measured 0.4 x: within, 0.8 x: +34-47 %): the summary says so, naming the count."""
-    assert REDUCED_TRACTION_LIMIT == 0.6
+    """Beyond 0.5 x mu of traction on either pulley a reduced belt's slip is not the full
+    belt's (measured at i = 1: 0.4 and 0.5 x within, 0.6 x +24 %, 0.8 x +47 %): the summary
+    says so, naming the count."""
+    assert REDUCED_TRACTION_LIMIT == 0.5
     meta = {"n_elements": 72, "physical_elements": 156, "friction": 0.15}
-    assert reduction_warnings(meta, 0.05, -0.089) == []  # 0.59 x
+    assert reduction_warnings(meta, 0.05, -0.0749) == []  # 0.499 x: the 0.5 x run's secondary
+    assert len(reduction_warnings(meta, 0.072, 0.0901)) == 1  # the 0.6 x run's, 0.601 x
     (line,) = reduction_warnings(meta, 0.05, -0.12)  # 0.8 x on the secondary
     assert "0.80 x the slip limit" in line and "belt.n_elements = 156" in line
     assert len(reduction_warnings(meta, 0.13, 0.02)) == 1  # the primary's counts too
