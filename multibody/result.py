@@ -80,6 +80,11 @@ STEADY_SLIP_DRIFT = 2e-3
 # (sliding_dither) grows past several times the friction velocity. Above this fraction of mu
 # on either pulley (the largest load measured within) the summary says so.
 REDUCED_TRACTION_LIMIT = 0.5
+# ... and at any load where its segments are coarse for the smaller running radius R: pitch
+# angle p / R (chordal action 1 - cos(p / 2R), chordal_action, grows with its square) measured
+# within every tolerance at 0.4 x up to 0.269 rad (110 segments at i = 2.6; 72 at i = 1 and
+# 0.8: 0.222, 0.251), outside at 0.350 rad (85 at i = 2.6: slip +18 %)
+REDUCED_PITCH_ANGLE_LIMIT = 0.27
 
 
 def slip_drift(result: BeltResult, mask) -> float:
@@ -115,20 +120,41 @@ def run_warnings(meta: dict, power_balance_error, drift, window_samples: int) ->
     return out
 
 
+def chordal_action(pitch, radius) -> float:
+    """1 - cos(p / 2R): the relative speed fluctuation of a chain of rigid links of pitch p
+    running onto a circle of radius R (the polygon effect of chain drives), the forcing of the
+    segments' sliding dither (docs/reduction.md)."""
+    return 1.0 - math.cos(0.5 * pitch / radius)
+
+
 def reduction_warnings(meta: dict, traction_primary, traction_secondary) -> list[str]:
     """A reduced belt loaded beyond REDUCED_TRACTION_LIMIT of mu on either pulley (traction
-    coefficient T cos(alpha) / (2 F R), eq. 22): its slip there is not the full belt's."""
+    coefficient T cos(alpha) / (2 F R), eq. 22), or whose segments are coarse for the smaller
+    running radius (pitch angle above REDUCED_PITCH_ANGLE_LIMIT): its slip there is not the
+    full belt's."""
     n, physical, mu = meta.get("n_elements"), meta.get("physical_elements"), meta.get("friction")
     if not (n and physical and mu) or n >= physical:
         return []
+    out = []
+    pitch, radii = meta.get("pitch"), meta.get("r_running")
+    if pitch and radii and pitch / min(radii) > REDUCED_PITCH_ANGLE_LIMIT:
+        r = min(radii)
+        out.append(f"reduced belt ({n} segments for {physical} elements): a segment spans "
+                   f"{pitch / r:.3f} rad of the {1e3 * r:.1f} mm running radius (chordal action "
+                   f"1 - cos(p / 2R) = {chordal_action(pitch, r):.4f}), above the "
+                   f"{REDUCED_PITCH_ANGLE_LIMIT:g} rad measured within the full belt's "
+                   f"tolerances (at 0.35 rad, 85 segments at i = 2.6, slip +18 % at 0.4 x); "
+                   f"run belt.n_elements >= {math.ceil(pitch * n / (REDUCED_PITCH_ANGLE_LIMIT * r))}"
+                   f" for slip on this pulley")
     used = max((abs(x) for x in (traction_primary, traction_secondary)
                 if x is not None and math.isfinite(x)), default=0.0) / mu
-    if used <= REDUCED_TRACTION_LIMIT:
-        return []
-    return [f"reduced belt ({n} segments for {physical} elements) at {used:.2f} x the slip "
-            f"limit: beyond {REDUCED_TRACTION_LIMIT:g} x a reduced belt slips more than the full "
-            f"belt (the smallest allowed belt by 24 % at 0.6 x, 34-47 % at 0.8 x: its segments' "
-            f"sliding dither); run belt.n_elements = {physical} for slip near the limit"]
+    if used > REDUCED_TRACTION_LIMIT:
+        out.append(f"reduced belt ({n} segments for {physical} elements) at {used:.2f} x the slip "
+                   f"limit: beyond {REDUCED_TRACTION_LIMIT:g} x a reduced belt slips more than the "
+                   f"full belt (the smallest allowed belt by 24 % at 0.6 x, 34-47 % at 0.8 x: its "
+                   f"segments' sliding dither); run belt.n_elements = {physical} for slip near "
+                   f"the limit")
+    return out
 
 
 def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
