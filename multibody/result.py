@@ -82,9 +82,10 @@ STEADY_SLIP_DRIFT = 2e-3
 REDUCED_TRACTION_LIMIT = 0.5
 # ... and at any load where its segments are coarse for the smaller running radius R: pitch
 # angle p / R (chordal action 1 - cos(p / 2R), chordal_action, grows with its square) measured
-# within every tolerance at 0.4 x up to 0.269 rad (110 segments at i = 2.6; 72 at i = 1 and
-# 0.8: 0.222, 0.251), outside at 0.350 rad (85 at i = 2.6: slip +18 %)
-REDUCED_PITCH_ANGLE_LIMIT = 0.27
+# within every tolerance at 0.4 x up to 0.312 rad (i = 2.6: 95 / 100 / 110 segments at 0.312 /
+# 0.297 / 0.269 rad, slip +14.5 / +14.3 / +14.7 %; 72 at i = 1 and 0.8: 0.222, 0.251), outside
+# at 0.350 rad (85 at i = 2.6: slip +18 %)
+REDUCED_PITCH_ANGLE_LIMIT = 0.313
 
 
 def slip_drift(result: BeltResult, mask) -> float:
@@ -143,7 +144,7 @@ def reduction_warnings(meta: dict, traction_primary, traction_secondary) -> list
                    f"{pitch / r:.3f} rad of the {1e3 * r:.1f} mm running radius (chordal action "
                    f"1 - cos(p / 2R) = {chordal_action(pitch, r):.4f}), above the "
                    f"{REDUCED_PITCH_ANGLE_LIMIT:g} rad measured within the full belt's "
-                   f"tolerances (at 0.35 rad, 85 segments at i = 2.6, slip +18 % at 0.4 x); "
+                   f"tolerances (at 0.350 rad, 85 segments at i = 2.6, slip +18 % at 0.4 x); "
                    f"run belt.n_elements >= {math.ceil(pitch * n / (REDUCED_PITCH_ANGLE_LIMIT * r))}"
                    f" for slip on this pulley")
     used = max((abs(x) for x in (traction_primary, traction_secondary)

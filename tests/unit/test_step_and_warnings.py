@@ -142,20 +142,20 @@ def test_a_reduced_belt_near_its_slip_limit_is_flagged_the_full_belt_not():
 
 
 def test_a_reduced_belt_coarse_for_the_small_pulley_is_flagged_at_any_load():
-    """A segment spanning more than 0.27 rad of the smaller running radius (measured: 110
-    segments at i = 2.6, 0.269 rad, within the full belt's tolerances at 0.4 x; 85 segments,
+    """A segment spanning more than 0.313 rad of the smaller running radius (measured at
+    i = 2.6, 0.4 x: 95 segments, 0.312 rad, within the full belt's tolerances; 85 segments,
     0.350 rad, slip +18 %) is flagged whatever the load, naming the count that is not."""
     from multibody.result import REDUCED_PITCH_ANGLE_LIMIT, chordal_action
 
-    assert REDUCED_PITCH_ANGLE_LIMIT == 0.27
+    assert REDUCED_PITCH_ANGLE_LIMIT == 0.313
     assert chordal_action(0.0119, 0.0536) == pytest.approx(1 - math.cos(0.0119 / 0.1072))
     belt = 0.858
     meta = {"n_elements": 85, "physical_elements": 156, "friction": 0.15,
             "pitch": belt / 85, "r_running": (0.0289, 0.0752)}
     (line,) = reduction_warnings(meta, 0.02, 0.02)  # 0.13 x: no load warning
     assert "0.349 rad of the 28.9 mm running radius" in line
-    assert "belt.n_elements >= 110" in line
-    assert reduction_warnings({**meta, "n_elements": 110, "pitch": belt / 110}, 0.02, 0.02) == []
+    assert "belt.n_elements >= 95" in line
+    assert reduction_warnings({**meta, "n_elements": 95, "pitch": belt / 95}, 0.02, 0.02) == []
     # i = 1 and 0.8 with the smallest allowed belt (0.222 and 0.251 rad): no warning
     assert reduction_warnings({**meta, "n_elements": 72, "pitch": belt / 72,
                                "r_running": (0.0536, 0.0536)}, 0.02, 0.02) == []
