@@ -76,7 +76,8 @@ STEADY_SLIP_DRIFT = 2e-3
 # A reduced belt (fewer segments than physical elements) near its slip limit: measured at i = 1
 # (72 segments against the full belt, README "Reduced belts"), within every tolerance at 0.4 and
 # 0.5 x the slip limit 2 mu F R / cos(alpha) (slip +13 / +15 %), not from 0.6 x on (slip +24 /
-# +35 / +47 % at 0.6 / 0.7 / 0.8 x; i = 0.8 at 0.8 x +34 %): the segments' sliding dither
+# +35 / +47 % at 0.6 / 0.7 / 0.8 x); at i = 0.8 the same (+14 % at 0.5 x, +18 % and 0.24
+# points at 0.6 x, +34 % at 0.8 x): the segments' sliding dither
 # (sliding_dither) grows past several times the friction velocity. Above this fraction of mu
 # on either pulley (the largest load measured within) the summary says so.
 REDUCED_TRACTION_LIMIT = 0.5
