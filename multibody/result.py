@@ -85,7 +85,8 @@ REDUCED_TRACTION_LIMIT = 0.5
 # angle p / R (chordal action 1 - cos(p / 2R), chordal_action, grows with its square) measured
 # within every tolerance at 0.4 x up to 0.312 rad (i = 2.6: 95 / 100 / 110 segments at 0.312 /
 # 0.297 / 0.269 rad, slip +14.5 / +14.3 / +14.7 %; 72 at i = 1 and 0.8: 0.222, 0.251), outside
-# at 0.350 rad (85 at i = 2.6: slip +18 %)
+# at 0.350 rad (85 at i = 2.6: slip +18 %; +17 % at 0.2 x, where the 0.2-point floor still
+# admits it: the relative excess does not fall with the load)
 REDUCED_PITCH_ANGLE_LIMIT = 0.313
 
 
@@ -145,7 +146,8 @@ def reduction_warnings(meta: dict, traction_primary, traction_secondary) -> list
                    f"{pitch / r:.3f} rad of the {1e3 * r:.1f} mm running radius (chordal action "
                    f"1 - cos(p / 2R) = {chordal_action(pitch, r):.4f}), above the "
                    f"{REDUCED_PITCH_ANGLE_LIMIT:g} rad measured within the full belt's "
-                   f"tolerances (at 0.350 rad, 85 segments at i = 2.6, slip +18 % at 0.4 x); "
+                   f"tolerances (at 0.350 rad, 85 segments at i = 2.6, slip +18 % at 0.4 x, "
+                   f"+17 % at 0.2 x); "
                    f"run belt.n_elements >= {math.ceil(pitch * n / (REDUCED_PITCH_ANGLE_LIMIT * r))}"
                    f" for slip on this pulley")
     used = max((abs(x) for x in (traction_primary, traction_secondary)
