@@ -17,13 +17,16 @@ from postproc.report_parts import finite_or_none as _num
 # the reduction table's quantities (CONTRACT.md), in column order
 QUANTITIES = ("slip", "torque_secondary", "efficiency", "thrust_ratio", "band_tension_max",
               "gap_total")
-# band tension at the wrap ends: the window means over the tight and the slack strand (from the
-# run's results; band_tension_max / min are means of the largest / smallest link tension, peak
-# values that depend on the band chain's discretisation)
-EXTRA = ("band_tension_min", "band_tension_tight", "band_tension_slack",
-         # the in-wrap segments' sliding dither (multibody.result.sliding_dither): a reduced
-         # belt whose dither is several times the full belt's creeps more (docs/reduction.md)
-         "sliding_dither_primary", "sliding_dither_secondary")
+# EXTRA and its reduction.md column heads. Band tension at the wrap ends: the window means over
+# the tight and the slack strand (from the run's results; band_tension_max / min are means of
+# the largest / smallest link tension, peak values that depend on the band chain's
+# discretisation). The in-wrap segments' sliding dither (multibody.result.sliding_dither): a
+# reduced belt whose dither is several times the full belt's creeps more (docs/reduction.md).
+EXTRA_HEADS = {"band_tension_min": "band_tension_min [N]", "band_tension_tight": "tight strand [N]",
+               "band_tension_slack": "slack strand [N]",
+               "sliding_dither_primary": "sliding dither primary [mm/s]",
+               "sliding_dither_secondary": "sliding dither secondary [mm/s]"}
+EXTRA = tuple(EXTRA_HEADS)
 COLUMNS = ("n_elements", "step_size", *QUANTITIES, "wall_time",
            *(f"{q}_rel_diff" for q in QUANTITIES),
            *(c for q in EXTRA for c in (q, f"{q}_rel_diff")), "status", "simulated_time",
@@ -146,9 +149,8 @@ def markdown(rows, title="Reduction study", notes=()) -> str:
              "efficiency 1.5 points, secondary torque 1 %, thrust ratio 5 %, band tension at the "
              "wrap ends (tight and slack strand means) 5 %.", ""]
     head = ["N", "step [s]", *(f"{q} [{UNITS[q]}]" for q in QUANTITIES),
-            "band_tension_min [N]", "tight strand [N]", "slack strand [N]",
-            "sliding dither primary [mm/s]", "sliding dither secondary [mm/s]", "wall [s]",
-            "wall per simulated s", "within tolerances"]
+            *(EXTRA_HEADS[q] for q in EXTRA), "wall [s]", "wall per simulated s",
+            "within tolerances"]
     lines.append("| " + " | ".join(head) + " |")
     lines.append("|" + "---|" * len(head))
     for r in rows:

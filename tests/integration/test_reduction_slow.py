@@ -41,7 +41,8 @@ def summary(base, n):
     (0.8, 0.4),  # 72 segments within every tolerance
     pytest.param(2.6, 0.4, marks=pytest.mark.xfail(strict=False, reason=(
         "measured: 85 segments slip 2.33 % against the full belt's 1.97 % (+18 %, 0.36 points; "
-        "110 segments are within); every other quantity within"))),
+        "95 / 100 / 110 segments are within at +14.5 / +14.3 / +14.7 %); every other quantity "
+        "within"))),
     pytest.param(1.0, 0.8, marks=pytest.mark.xfail(strict=False, reason=(
         "measured: 72 segments slip 3.95 % against the full belt's 2.69 % (+47 %), efficiency "
         "-1.95 points, thrust ratio -7.5 %; torque and strands within. 120 segments still +22 %"))),
