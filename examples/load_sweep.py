@@ -1,6 +1,6 @@
 """A small load sweep from Python: slip and efficiency against the load torque.
 
-    python examples/load_sweep.py OUT_DIR [--end-time SECONDS] [--torques 20,50,80] [--workers N]
+    python examples/load_sweep.py OUT_DIR [--end-time SECONDS] [--torques 20,40,60] [--workers N]
 
 Each point is a full multibody run on a local process; rerunning skips the points already in
 OUT_DIR/sweep.csv. The run length may also come from PUSHBELT_END_TIME (the tests keep it short).
@@ -16,7 +16,7 @@ def main(argv=None):
     parser.add_argument("out", help="sweep folder")
     parser.add_argument("--end-time", type=float,
                         default=float(os.environ.get("PUSHBELT_END_TIME", "0.1")))
-    parser.add_argument("--torques", default="20,50,80", help="load torques [N m], comma separated")
+    parser.add_argument("--torques", default="20,40,60", help="load torques [N m], comma separated")
     parser.add_argument("--workers", type=int, default=None,
                         help="processes (default: one per core)")
     args = parser.parse_args(argv)

@@ -16,7 +16,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--end-time", type=float,
                         default=float(os.environ.get("PUSHBELT_END_TIME", "0.1")))
-    parser.add_argument("--torque", type=float, default=80.0, help="load torque [N m]")
+    parser.add_argument("--torque", type=float, default=60.0, help="load torque [N m]")
     parser.add_argument("--out", help="save the run here (summary.json, results.npz)")
     args = parser.parse_args(argv)
 

@@ -25,6 +25,8 @@ class SegmentInputs:
     flank_offset: float           # flank contact centre below the rocking edge [m]
     face_contact_height: float    # upper face point above the rocking edge [m]
     ear_clearance: float          # radial play of the band pack under the ears [m]
+    # "refuse" or "warn": a reduced belt outside its validated range (multibody.segment_limits)
+    reduced_belt_limits: str = "refuse"
 
 
 @dataclass(frozen=True)

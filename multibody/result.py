@@ -79,14 +79,15 @@ STEADY_SLIP_DRIFT = 2e-3
 # +35 / +47 % at 0.6 / 0.7 / 0.8 x); at i = 0.8 the same (+14 % at 0.5 x, +18 % and 0.24
 # points at 0.6 x, +34 % at 0.8 x): the segments' sliding dither
 # (sliding_dither) grows past several times the friction velocity. Above this fraction of mu
-# on either pulley (the largest load measured within) the summary says so.
+# on either pulley (the largest load measured within) the summary says so; a case loaded above
+# it is refused a reduced belt before the run (multibody.segment_limits).
 REDUCED_TRACTION_LIMIT = 0.5
 # ... and at any load where its segments are coarse for the smaller running radius R: pitch
 # angle p / R (chordal action 1 - cos(p / 2R), chordal_action, grows with its square) measured
 # within every tolerance at 0.4 x up to 0.312 rad (i = 2.6: 95 / 100 / 110 segments at 0.312 /
 # 0.297 / 0.269 rad, slip +14.5 / +14.3 / +14.7 %; 72 at i = 1 and 0.8: 0.222, 0.251), outside
 # at 0.350 rad (85 at i = 2.6: slip +18 %; +17 % at 0.2 x, where the 0.2-point floor still
-# admits it: the relative excess does not fall with the load)
+# admits it: the relative excess does not fall with the load); refused before the run too
 REDUCED_PITCH_ANGLE_LIMIT = 0.313
 
 

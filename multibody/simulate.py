@@ -28,15 +28,10 @@ from multibody.clamping import couple
 from multibody.layout import build_layout, effective_radius
 from multibody.parameters import BeltInputError, belt_parameters
 from multibody.result import IX, SCALARS, SHEAVE_SERIES, BeltResult
+from multibody.segment_limits import (  # noqa: F401  (the model's limits, named here too)
+    MAX_ELEMENTS_PER_SEGMENT, MIN_SEGMENTS_PER_WRAP, check_segment_count,
+    smallest_segment_count)
 
-MIN_SEGMENTS_PER_WRAP = 8
-# A segment may stand for at most this many physical elements (r = L / (t N)): the efficiency at
-# part load sets it (issue 12 allows 1.5 points against the full belt). Measured at 0.4 x the
-# slip limit (8 kN, 1600 rpm, 0.3 s runs, the implicit friction at v_eps = 0.003 m/s): r = 2.6
-# (60 segments) loses 1.99 / 1.72 points at i = 0.8 / 1, r = 2.17 (72) 1.01 / 1.01 (the coarse
-# polygon's radial sliding dissipates a power set by the clamping, not the load); at 0.8 x
-# r = 2.6 is within (0.91-0.97 points), r = 3.25 (48) had lost 1.9 (docs/reduction.md)
-MAX_ELEMENTS_PER_SEGMENT = 2.17
 # explicit schemes whose forces can be set once per step in a pre-step function (Velocity
 # Verlet evaluates them once per step, at the new positions and the half-step velocities)
 ONE_EVALUATION_SCHEMES = ("VelocityVerlet",)
@@ -78,49 +73,6 @@ class StopRequest:
 
     requested: bool = False
     reason: str = ""
-
-
-def smallest_segment_count(inputs) -> int:
-    """The smallest number of segments the model runs at the inputs' ratio: 8 segments on the
-    smaller wrap, and at most MAX_ELEMENTS_PER_SEGMENT physical elements per segment."""
-    return max(_wrap_limit(inputs), _reduction_limit(inputs))
-
-
-def _wrap_share(inputs) -> float:
-    """Length of the smaller wrap over the belt length."""
-    g = inputs.geometry
-    return min(float(g.wrap_primary * g.r_primary),
-               float(g.wrap_secondary * g.r_secondary)) / inputs.pulleys.belt_length
-
-
-def _wrap_limit(inputs) -> int:
-    return math.ceil(MIN_SEGMENTS_PER_WRAP / _wrap_share(inputs) - 1e-9)
-
-
-def _reduction_limit(inputs) -> int:
-    physical = inputs.pulleys.belt_length / inputs.segments.element_thickness
-    return math.ceil(physical / MAX_ELEMENTS_PER_SEGMENT - 1e-9)
-
-
-def check_segment_count(inputs) -> None:
-    """Refuse a belt with fewer than 8 segments on the smaller wrap, or whose segments stand for
-    more than MAX_ELEMENTS_PER_SEGMENT elements each, naming the smallest N."""
-    per_length = _wrap_share(inputs)
-    n = inputs.segments.n_segments
-    if n * per_length < MIN_SEGMENTS_PER_WRAP:
-        n_min = max(math.ceil(MIN_SEGMENTS_PER_WRAP / per_length), _reduction_limit(inputs))
-        raise BeltInputError("belt.n_elements", n,
-                             f"too coarse: {n * per_length:.1f} segments on the smaller wrap at "
-                             f"operating.ratio = {inputs.control.ratio:g}; at least "
-                             f"{MIN_SEGMENTS_PER_WRAP} are needed, so n_elements >= {n_min}")
-    n_red = _reduction_limit(inputs)
-    if n < n_red:
-        r = inputs.pulleys.belt_length / (inputs.segments.element_thickness * n)
-        raise BeltInputError("belt.n_elements", n,
-                             f"too coarse: each segment would stand for {r:.2f} physical elements; "
-                             f"at most {MAX_ELEMENTS_PER_SEGMENT:g} keep the reduced belt's slip "
-                             f"and torque within the full belt's (docs/reduction.md), so "
-                             f"n_elements >= {n_red}")
 
 
 def step_limits(params, layout, sheave=None) -> tuple[float, float]:

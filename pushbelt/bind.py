@@ -46,7 +46,7 @@ def belt_inputs(case):
             element_thickness=b.element_thickness, element_mass=b.element_mass,
             element_height=b.element_height, total_clearance=b.total_clearance,
             flank_offset=b.flank_offset, face_contact_height=b.face_contact_height,
-            ear_clearance=b.ear_clearance),
+            ear_clearance=b.ear_clearance, reduced_belt_limits=b.reduced_belt_limits),
         band=mi.BandInputs(
             nodes_per_segment=b.band_nodes_per_element, mass_per_length=b.band_mass_per_length,
             axial_stiffness=b.band_axial_stiffness, saddle_height=b.saddle_height,

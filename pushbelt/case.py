@@ -63,6 +63,13 @@ class BeltSection(Section):
         72, "chosen: the coarsest reduced belt the model allows (a segment stands for at most "
         "2.17 elements: at 60 segments, 2.6 each, efficiency at 0.4 x the slip limit misses the "
         "full belt's by 1.7-2.0 points, at 72 by 1.0; docs/reduction.md)", "", 3, 5000)
+    reduced_belt_limits: str = param(
+        "refuse", "DESIGN: a reduced belt (n_elements below the physical count) outside the "
+        "range measured within the full belt's tolerances (loaded above 0.5 x its slip limit, "
+        "or a segment spanning more than 0.313 rad of the smaller running radius) is refused "
+        "with exit 2 naming the smallest count (\"refuse\"), or runs with a warning in its "
+        "summary (\"warn\": benchmarks, overload studies); at 0.8 x 72 segments slip 47 % more "
+        "than the full belt (docs/reduction.md)", choices=("refuse", "warn"))
     element_thickness: float = param(5.5e-3, "paper Table 1 (t_seg)", "m", 1e-4, 0.05)
     element_mass: float = param(
         4.5e-3, "chosen: steel element about 24 x 12 mm with cut-outs, 5.5 mm thick", "kg",

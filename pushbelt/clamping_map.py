@@ -277,9 +277,11 @@ def feasible(row: dict, margin: float, load_torque: float | None = None) -> bool
 
 def run_overrides(base, ratio, torque, speed_rpm, clamp, end_time, model) -> dict:
     """Case overrides of one model run: the point, the clamping from [operating], a short run
-    with its ramp and window set explicitly, and for the multibody model enough segments on the
-    smaller wrap and a step inside the model's stable estimate (multibody.simulate.stable_step,
-    halved as its warning advises, rounded down to a whole number of steps per sample)."""
+    with its ramp and window set explicitly, and for the multibody model the belt the model runs
+    there (pushbelt.simulation.segment_count_for: 8 segments on the smaller wrap, the physical
+    count above 0.5 x the slip limit) and a step inside the model's stable estimate
+    (multibody.simulate.stable_step, halved as its warning advises, rounded down to a whole
+    number of steps per sample)."""
     ov = {"operating.ratio": ratio, "operating.load_torque": torque,
           "operating.input_speed_rpm": speed_rpm,
           "operating.clamp_secondary": float(f"{clamp:.6g}"), "hydraulics.enabled": False,
@@ -292,11 +294,10 @@ def run_overrides(base, ratio, torque, speed_rpm, clamp, end_time, model) -> dic
         return ov
     from multibody.simulate import run_step
     from pushbelt.bind import belt_inputs
-    from pushbelt.simulation import smallest_segment_count
+    from pushbelt.simulation import segment_count_for
 
     case = base.with_overrides(ov)
-    n = max(case.belt.n_elements, smallest_segment_count(case))  # 8 on the smaller wrap
-    ov["belt.n_elements"] = min(n, case.physical_elements)
+    ov["belt.n_elements"] = segment_count_for(case)  # 8 on the wrap, the validated range
     limit = 0.5 * run_step(belt_inputs(base.with_overrides(ov)))[1]  # the stable estimate
     given = case.solver.step_size  # a number caps the step; "auto" leaves it to the limit
     step = limit if given == "auto" else min(float(given), limit)

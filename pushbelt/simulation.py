@@ -34,22 +34,45 @@ def simulate(case, progress=None, stop=None, clamping=None, force_user_function:
                force_user_function=force_user_function, checkpoint=checkpoint, resume=resume)
 
 
-def check_segment_count(case) -> None:
-    """Refuse (BeltInputError, exit 2) a case whose belt the model would refuse as too coarse,
-    before any work (multibody.simulate.check_segment_count on the bound inputs)."""
-    from multibody.simulate import check_segment_count as check
-    from pushbelt.bind import belt_inputs
+def _inputs_as_run(case):
+    """The bound inputs with the secondary clamping the run starts with: the coupled circuit's
+    (hydraulics.enabled) replaces operating.clamp_secondary, as in the run itself."""
+    import dataclasses
 
-    check(belt_inputs(case))
+    from pushbelt.bind import belt_inputs, clamping_provider
+
+    inputs = belt_inputs(case)
+    provider = clamping_provider(case, inputs)
+    forces = getattr(provider, "initial_forces", None)
+    if forces is None:
+        return inputs
+    return dataclasses.replace(inputs, control=dataclasses.replace(
+        inputs.control, clamp_secondary=float(forces[1])))
+
+
+def check_segment_count(case) -> None:
+    """Refuse (BeltInputError, exit 2) a case whose belt the model would refuse (too coarse, or
+    a reduced belt outside its validated range), before any work
+    (multibody.segment_limits.check_segment_count on the inputs the run starts with)."""
+    from multibody.segment_limits import check_segment_count as check
+
+    check(_inputs_as_run(case))
 
 
 def smallest_segment_count(case) -> int:
-    """The smallest belt.n_elements the model runs at the case's ratio
-    (multibody.simulate.smallest_segment_count on the bound inputs)."""
-    from multibody.simulate import smallest_segment_count as smallest
-    from pushbelt.bind import belt_inputs
+    """The smallest belt.n_elements the model runs for the case
+    (multibody.segment_limits.smallest_segment_count on the inputs the run starts with)."""
+    from multibody.segment_limits import smallest_segment_count as smallest
 
-    return smallest(belt_inputs(case))
+    return smallest(_inputs_as_run(case))
+
+
+def segment_count_for(case) -> int:
+    """The case's belt.n_elements raised to the smallest count the model runs for it, never
+    above the physical count: for commands whose points cross the reduced belt's validated
+    range (the clamping map's bisection, a traction curve's load axis), so that each point
+    runs the coarsest belt that tells the full belt's story there."""
+    return min(max(case.belt.n_elements, smallest_segment_count(case)), case.physical_elements)
 
 
 def _clean(value):

@@ -1,7 +1,9 @@
 """Run one case at several segment counts N and compare each with the largest N.
 
-Default N: the smallest the model allows at the case's ratio (8 segments on the smaller wrap),
-about twice that, and the physical count L / element_thickness. Each N runs at its own step,
+Default N: the smallest the model can run at the case's ratio (8 segments on the smaller wrap,
+a segment for at most 2.17 elements), about twice that, and the physical count
+L / element_thickness. This is the tool that measures reduced belts, so its runs go outside the
+validated range too (belt.reduced_belt_limits = "warn" on every point; their summaries say so). Each N runs at its own step,
 SAFETY x the model's stable-step estimate (multibody.simulate.stable_step), rounded down to two
 digits, unless --step-size is given. The points run on the sweep machinery (local processes or
 --scheduler; DIR/sweep.csv and DIR/points/<id>/; a rerun skips the points already done), then
@@ -20,6 +22,8 @@ from pushbelt.commands.sweep import add_model_options, execute, print_report
 # physical 156 of the default case, the steps the README's and issue 12's measurements used
 # (halving 1e-6 s at 60 segments moved slip by 0.1 %).
 SAFETY = 0.85
+# the points run reduced belts outside their validated range too: that is what is measured
+MEASURING = {"belt.reduced_belt_limits": "warn"}
 
 
 def add_arguments(parser):
@@ -32,7 +36,7 @@ def add_arguments(parser):
 
 
 def allowed_range(case) -> tuple[int, int]:
-    """(smallest N the model runs at the case's ratio, the physical count)."""
+    """(smallest N the model runs at the case's ratio and load, the physical count)."""
     from pushbelt.simulation import smallest_segment_count
 
     return smallest_segment_count(case), case.physical_elements
@@ -106,7 +110,7 @@ def run(args) -> int:
     from pushbelt.case import load_case
     from pushbelt.sweep_table import read_table
 
-    base = load_case(args.case, args.overrides)
+    base = load_case(args.case, args.overrides).with_overrides(MEASURING)
     counts = check_counts(base, args.n or default_counts(base))
     model = args.model or "multibody"
     overrides = plan(base, counts, args.step_size)

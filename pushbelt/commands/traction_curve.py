@@ -4,6 +4,8 @@ The load axis is --load-fractions (default 0.1:1.3:13) times the analytic slip-l
 2 mu F_s R_s / cos(alpha) on the secondary shaft at each ratio (ERRATA eq. 22), crossed with
 every --speed-rpm and --ratio (defaults: the case's). The points run as a sweep into DIR
 (sweep.csv, points/<id>/; a rerun skips what is done) and DIR/traction_curve.png is drawn.
+With the multibody model each point runs the case's belt, or where that is outside the reduced
+belt's validated range (above 0.5 x the slip limit) the physical count.
 """
 from __future__ import annotations
 
@@ -40,6 +42,16 @@ def load_points(base, speeds, ratios, fractions) -> list[dict]:
     return points
 
 
+def with_segment_counts(base, overrides) -> list[dict]:
+    """Each multibody point with the belt it runs: the case's, or the smallest that stays in the
+    reduced belt's validated range at that load (above 0.5 x the slip limit the physical
+    count; pushbelt.simulation.segment_count_for)."""
+    from pushbelt.simulation import segment_count_for
+
+    return [{**o, "belt.n_elements": segment_count_for(base.with_overrides(o))}
+            for o in overrides]
+
+
 def run(args) -> int:
     from pathlib import Path
 
@@ -54,6 +66,8 @@ def run(args) -> int:
     fractions = parse_axis_values("--load-fractions", args.load_fractions)
     model = args.model or "multibody"
     overrides = load_points(base, speeds, ratios, fractions)
+    if model == "multibody":
+        overrides = with_segment_counts(base, overrides)
     report, points = execute(args, base, overrides, model)
     ids = {p.id for p in points}
     rows = [r for r in read_table(args.out) if r["point_id"] in ids]

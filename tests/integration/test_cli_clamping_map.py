@@ -70,8 +70,11 @@ def test_bisection_on_sweeps_finds_the_stand_in_slip_limit_and_resumes(tmp_path)
 def test_multibody_gross_slip_clamping_agrees_with_the_analytic_slip_limit(tmp_path, ratio):
     """50 N m, 1600 rpm, margin 10 %, 0.3 s runs: the element model's smallest clamping that
     avoids gross slip is within 15 % of the analytic S = 1 clamping T cos(alpha) / (2 mu R_s)
-    (the secondary limits in the analytic model at these ratios)."""
-    base = load_case()
+    (the secondary limits in the analytic model at these ratios). The map's runs near the
+    limit would take the full belt (segment_count_for); this test keeps the reduced belt it was
+    measured with (72 / 85 segments, "warn"), at a quarter of the cost: at 10 % margin the
+    criterion is gross slip, and the full belt at i = 2.6 slips grossly where 85 segments do."""
+    base = load_case(overrides=["belt.reduced_belt_limits=warn"])
     rows, _, _ = multibody_map(base, [(ratio, 50.0, 1600.0)], tmp_path, margin=0.10,
                                workers=2, progress=False, with_circuit=False, rel_tol=0.03)
     case = case_at(base, ratio, 50.0, 1600.0)

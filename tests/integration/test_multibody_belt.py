@@ -17,6 +17,9 @@ from pushbelt.simulation import check_segment_count, simulate
 
 SHORT = ["solver.end_time=0.04", "solver.steady_window=0.025", "operating.load_torque=0",
          "operating.load_ramp_start=0", "operating.load_ramp_duration=0.005"]
+# the overload runs ask how a reduced belt meets its slip limit, outside the range where its
+# slip is the full belt's (multibody.segment_limits), so they say "warn"
+REDUCED_OVERLOAD = "belt.reduced_belt_limits=warn"
 
 
 def slip_limit_torque(case):
@@ -117,7 +120,7 @@ def test_moderate_load_micro_slip_torque_and_power_balance():
 @pytest.mark.slow
 def test_overload_slips_grossly():
     """1.3 x the slip-limit torque: gross slip (slip above 5 % or the secondary stalls)."""
-    case, result, s = run(loaded(1.3))
+    case, result, s = run(loaded(1.3, REDUCED_OVERLOAD))
     stalled = result.series("omega_s")[-1] < 0.2 * result.series("omega_s")[0]
     assert stalled or s["slip"] > 0.05
     # the transmitted torque saturates near the slip limit
@@ -195,7 +198,7 @@ def test_band_tension_follows_the_analytic_profile(ratio, n, step):
 def test_load_ramp_finds_the_slip_limit():
     """A slow ramp to 1.3 x: the largest torque the belt transmits (5 ms means) lies within
     15 % of the analytic slip limit 2 mu F R / cos(alpha)."""
-    case, result, _ = run(loaded(1.3, end=0.4, window=0.02))
+    case, result, _ = run(loaded(1.3, REDUCED_OVERLOAD, end=0.4, window=0.02))
     t = result.time
     w = 50
     integral = result.series("int_torque_belt_s")

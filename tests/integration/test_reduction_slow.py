@@ -1,13 +1,15 @@
 """Issue 12's must-holds: the smallest belt the model allows tells the same story as the full
-belt (the physical count L / t, every element with the model's 3 band nodes), at 0.4 x and
-0.8 x the slip limit 2 mu F_s R_s / cos(alpha), at i = 1 and away from 1 (i = 0.8, 2.6).
+belt (the physical count L / t, every element with the model's 3 band nodes), at i = 1 and
+away from 1 (i = 0.8, 2.6).
 
-Each point runs both belts for 0.45 s (load ramp 0.02-0.1 s, window 0.3-0.45 s: 0.3 s runs
-left the 0.8 x windows drifting) at 0.85 x each one's stable step, as `pushbelt reduction`
-does; the full belt takes 10-25 minutes. Slow. The measured misses are marked xfail with their
-numbers (README, "Reduced belts"). i = 2.6 at 0.8 x is left out: it lies beyond the element
-model's own slip limit there (the small primary limits under ratio control; both belts slip
-grossly or drift), so there is no steady state to compare.
+The smallest allowed belt depends on the load (multibody.segment_limits): up to 0.5 x the slip
+limit 2 mu F_s R_s / cos(alpha) the coarsest the model runs (72 segments; at i = 2.6 the pitch
+angle asks 95), above it the physical count, because no reduced belt measured up to 140
+segments stays within at 0.8 x (README, "Reduced belts"): at 0.8 x the must-hold holds by the
+limit itself (tests/unit/test_segment_limits.py), so only the 0.4 x points run here.
+
+Each point runs both belts for 0.45 s (load ramp 0.02-0.1 s, window 0.3-0.45 s) at 0.85 x each
+one's stable step, as `pushbelt reduction` does; the full belt takes 10-25 minutes. Slow.
 """
 import tempfile
 from pathlib import Path
@@ -39,16 +41,7 @@ def summary(base, n):
 @pytest.mark.parametrize("ratio, fraction", [
     (1.0, 0.4),  # 72 segments within every tolerance (README, "Reduced belts")
     (0.8, 0.4),  # 72 segments within every tolerance
-    pytest.param(2.6, 0.4, marks=pytest.mark.xfail(strict=False, reason=(
-        "measured: 85 segments slip 2.33 % against the full belt's 1.97 % (+18 %, 0.36 points; "
-        "95 / 100 / 110 segments are within at +14.5 / +14.3 / +14.7 %); every other quantity "
-        "within"))),
-    pytest.param(1.0, 0.8, marks=pytest.mark.xfail(strict=False, reason=(
-        "measured: 72 segments slip 3.95 % against the full belt's 2.69 % (+47 %), efficiency "
-        "-1.95 points, thrust ratio -7.5 %; torque and strands within. 120 segments still +22 %"))),
-    pytest.param(0.8, 0.8, marks=pytest.mark.xfail(strict=False, reason=(
-        "measured: 72 segments slip 3.86 % against 2.88 % (+34 %), efficiency -1.84 points, "
-        "thrust ratio -8.2 %, tight strand -5.9 %"))),
+    (2.6, 0.4),  # 95 segments (the pitch-angle limit): slip +14.5 %, the rest within
 ])
 def test_smallest_allowed_belt_agrees_with_the_full_belt(ratio, fraction):
     base = load_case(None, {"operating.ratio": ratio, **RUN})

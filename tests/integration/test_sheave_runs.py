@@ -78,7 +78,8 @@ def test_elastic_load_ramp_finds_the_slip_limit():
     torque = 1.3 * _slip_limit(case)
     case, result, _ = _run(["solver.end_time=0.4", "solver.steady_window=0.02",
                             f"operating.load_torque={torque}", "operating.load_ramp_start=0.01",
-                            "operating.load_ramp_duration=0.36", ELASTIC])
+                            "operating.load_ramp_duration=0.36", ELASTIC,
+                            "belt.reduced_belt_limits=warn"])  # a reduced belt at overload
     t = result.time
     w = 50
     integral = result.series("int_torque_belt_s")
