@@ -101,7 +101,11 @@ def markdown(rows, meta: dict, figures) -> str:
         if r.get("supply_limit"):
             note = (note + "; " if note else "") + r["supply_limit"]
         if model == "analytic":
-            note = f"{r['limiting_pulley']} limits" + (f"; {note}" if note else "")
+            local = r.get("clamp_secondary_local_capacity")
+            bound = ("" if local is None or not r.get("clamp_secondary_required") else
+                     f"; local-capacity bound {local / 1e3:.3f} kN "
+                     f"({local / r['clamp_secondary_required']:.2f} x)")
+            note = f"{r['limiting_pulley']} limits{bound}" + (f"; {note}" if note else "")
         elif r.get("clamp_required_over_analytic") is not None:
             own = ""
             if r.get("clamp_required_over_run_thrust") is not None:

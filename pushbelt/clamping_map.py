@@ -9,7 +9,12 @@ For every (ratio, secondary load torque, primary speed):
   (variator.tension.belt_forces at that load and clamping; its no-load value beta_p / beta_s
   where that model finds no steady state). The secondary clamping is S times the larger of the
   two needs, ``F_s = S max(F_lim,s, F_lim,p / tau)``, iterated with tau(F_s) to a fixed point;
-  the limiting pulley then holds T with exactly the safety factor S.
+  the limiting pulley then holds T with exactly the safety factor S. Beside it each row gives
+  ``clamp_secondary_local_capacity``: S times the clamping at which the primary carries T when
+  each element takes the friction of its own normal load
+  (variator.tension.primary_local_slip_clamp), an upper estimate; at 50 N m, 1600 rpm the
+  element model's gross-slip clamping lies between the two (1.08 x eq. 22 against 1.16-1.18 x
+  at i = 0.8-1, 1.25-1.30 x against 1.31 x at i = 2.6).
 * **multibody** (:func:`multibody_map`): the smallest secondary clamping at which the element
   model's steady slip (window mean) stays below the margin, by bisection in log(F) from a
   bracket grown from the analytic S = 1 value (:class:`ClampSearch`); every run goes through
@@ -120,6 +125,20 @@ def slip_limit_clamps(case, torque):
     return t_p / per_newton_p, torque / per_newton_s
 
 
+def local_capacity_clamp(case, torque) -> float:
+    """Secondary clamping [N] at which the primary carries the torque with each element's
+    friction from its own normal load (variator.tension.primary_local_slip_clamp): the upper
+    analytic estimate beside eq. 22's lower one."""
+    from pushbelt.bind import band_pack, geometry_of
+    from variator.tension import primary_local_slip_clamp
+
+    v, o = case.variator, case.operating
+    g = geometry_of(case, o.ratio)
+    return primary_local_slip_clamp(g.r_primary, g.r_secondary, g.wrap_primary,
+                                    g.wrap_secondary, o.input_speed, torque,
+                                    v.half_wedge_angle, v.friction, band_pack(case))
+
+
 def analytic_clamps(case, torque, safety):
     """(F_s, F_p, thrust ratio, its source, limiting pulley) of the analytic map (module doc)."""
     from pushbelt.bind import geometry_of
@@ -185,6 +204,7 @@ def analytic_point(base, ratio, torque, speed_rpm, safety) -> dict:
             "efficiency_transmission_at_circuit": eta_t_c,
             "model": "analytic", "safety": safety, "limiting_pulley": limiting,
             "clamp_limit_secondary": f_lim_s, "clamp_limit_primary": f_lim_p,
+            "clamp_secondary_local_capacity": safety * local_capacity_clamp(case, torque),
             "thrust_ratio": tau, "thrust_ratio_source": source,
             "clamp_secondary_circuit": f_s_c, "clamp_primary_circuit": f_p_c,
             "line_pressure_bar": circuit.line_pressure / 1e5, "supply_limit": limit,

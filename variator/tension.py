@@ -77,7 +77,8 @@ Loss: with this split the only dissipation is the band sliding over the smaller 
 returns it through the torques (tests check it against that sliding power).
 
 Limits left as they are: the friction capacity per radian uses the mean clamping load, not the
-local one (which the Q term makes non-uniform); the elements' radial sliding (spiral running) and
+local one (which the Q term makes non-uniform; :func:`primary_local_slip_clamp` gives the
+primary's slip limit with the local one, an upper estimate of the clamping a torque needs); the elements' radial sliding (spiral running) and
 its friction are not modelled.
 """
 from __future__ import annotations
@@ -383,6 +384,19 @@ class _Problem:
         f = brentq(h, lo, f0, xtol=1e-13 * f0, rtol=1e-15)
         return f, -h_lo, f0
 
+    def driver_local_margin(self, load) -> float:
+        """Largest push the primary (the driver) builds over a wholly active wrap when each
+        element takes the friction of its own normal load, less the push the load asks [N]
+        (>= 0 while it holds; see :func:`primary_local_slip_clamp`)."""
+        amp = self.level(load)
+        _, _, q_a, q_b = self.strands(amp, load)
+        k = self.mu / (self.tan_a * self.cos_a)  # mu / sin(alpha): the V-belt's wedge factor
+        # u = T - m' v_b^2 - (m_e / t_e) v^2 - Q, the elements' net radial load per radian, decays
+        # as exp(-k theta) (V-belt Euler-Eytelwein); Q at the exit is what is left of T there
+        u_entry = amp * self.g_p.at(0.0) - self.ce - q_b
+        q_max = amp * self.g_p.at(self.bp) - self.ce - u_entry * math.exp(-k * self.bp)
+        return q_max - q_a
+
     def margin(self, load, pulley: str) -> float:
         """Gross-slip margin [N] of one pulley at a load: >= 0 while it holds (module docstring)."""
         amp = self.level(load)
@@ -415,6 +429,20 @@ class _Problem:
         return float(limits[name]), name
 
 
+def _problem(r_primary, r_secondary, wrap_primary, wrap_secondary, omega_primary,
+             clamp_secondary, half_wedge_angle, friction, band: BandPack):
+    """The operating point's fixed part (:class:`_Problem`) and the band's sliding pulley."""
+    rp, rs, bp, bs = (float(np.squeeze(a)) for a in (r_primary, r_secondary, wrap_primary,
+                                                      wrap_secondary))
+    wp, alpha, d = float(omega_primary), float(half_wedge_angle), band.radial_offset
+    vb = float(band_speed(wp, rp, rs, bp, bs, d))
+    g_p, g_s, slide = _band_shapes(rp, rs, bp, bs, band)
+    pb = _Problem(rp=rp, rs=rs, bp=bp, bs=bs, d=d, tan_a=math.tan(alpha), cos_a=math.cos(alpha),
+                  mu=float(friction), fs=float(clamp_secondary), c=band.mass_per_length * vb ** 2,
+                  ce=band.element_mass_per_length * (wp * rp) ** 2, g_p=g_p, g_s=g_s)
+    return pb, slide
+
+
 def belt_forces(r_primary, r_secondary, wrap_primary, wrap_secondary, omega_primary, load_torque,
                 clamp_secondary, half_wedge_angle, friction, band: BandPack, *,
                 n_points=181) -> BeltForces:
@@ -427,16 +455,13 @@ def belt_forces(r_primary, r_secondary, wrap_primary, wrap_secondary, omega_prim
     the secondary and the primary wraps including the element compression (module docstring).
     Raises :class:`GrossSlip` beyond the slip limit.
     """
-    rp, rs, bp, bs = (float(np.squeeze(a)) for a in (r_primary, r_secondary, wrap_primary, wrap_secondary))
-    wp, alpha, d = float(omega_primary), float(half_wedge_angle), band.radial_offset
-    fs, load = float(clamp_secondary), float(load_torque)
+    pb, slide = _problem(r_primary, r_secondary, wrap_primary, wrap_secondary, omega_primary,
+                         clamp_secondary, half_wedge_angle, friction, band)
+    rp, rs, bp, bs, d, g_p, g_s = pb.rp, pb.rs, pb.bp, pb.bs, pb.d, pb.g_p, pb.g_s
+    wp, fs, load = float(omega_primary), pb.fs, float(load_torque)
     ws = wp * rp / rs                                               # eq. 6-7, no slip
     v = wp * rp
     vb = float(band_speed(wp, rp, rs, bp, bs, d))
-    g_p, g_s, slide = _band_shapes(rp, rs, bp, bs, band)
-    pb = _Problem(rp=rp, rs=rs, bp=bp, bs=bs, d=d, tan_a=math.tan(alpha), cos_a=math.cos(alpha),
-                  mu=float(friction), fs=fs, c=band.mass_per_length * vb ** 2,
-                  ce=band.element_mass_per_length * v ** 2, g_p=g_p, g_s=g_s)
     c = pb.c
 
     amp = pb.level(load)
@@ -481,3 +506,47 @@ def belt_forces(r_primary, r_secondary, wrap_primary, wrap_secondary, omega_prim
                       band_sliding_pulley=slide, band_sliding_speed=float(u),
                       slip_limit_load=float(limit), slip_limit_pulley=limit_pulley,
                       clamp_primary_no_load=fs * bp / bs, tension_level_no_load=level_no_load)
+
+
+def primary_local_slip_clamp(r_primary, r_secondary, wrap_primary, wrap_secondary,
+                             omega_primary, load_torque, half_wedge_angle, friction,
+                             band: BandPack) -> float:
+    """The smallest secondary clamping force [N] at which the primary (the driver) carries
+    ``load_torque`` (on the secondary shaft) when each element takes the friction of its own
+    normal load, not the wrap's mean as eq. 22 and :func:`belt_forces` do.
+
+    Radial balance of the elements on dtheta (module docstring): 2 dN sin(alpha) =
+    (T - m' v_b^2 - Q - (m_e / t_e) v^2) dtheta = u dtheta; with the sheave friction saturated,
+    d(Q - T)/dtheta = 2 mu dN / dtheta = (mu / sin alpha) u, so du/dtheta = -(mu / sin alpha) u
+    and u falls as exp(-mu theta / sin alpha) along the wrap: the V-belt form of
+    Euler-Eytelwein (Johnson, Contact Mechanics, 1985, sec. 8.6, with the wedge factor
+    1 / sin(alpha) of a V-belt), applied to the band tension less the pushing force. Over a
+    wholly active primary wrap the push at the exit is at most
+    T_exit - c - c_e - (T_entry - c - c_e - Q_entry) exp(-mu beta_p / sin alpha); where the
+    pushing force approaches the band tension (a small driver at high load) this is reached
+    before eq. 22's uniform capacity 2 mu F_p R_p / cos(alpha). The tension level is the one
+    :func:`belt_forces` finds from the secondary's radial balance. An upper estimate of the
+    clamping the element model needs (README, "The clamping a torque needs"), not a second
+    reference: the secondary's friction is taken as in :func:`belt_forces`.
+    """
+    load = float(load_torque)
+    if load <= 0.0:
+        return 0.0
+
+    def margin(clamp):
+        pb, _ = _problem(r_primary, r_secondary, wrap_primary, wrap_secondary, omega_primary,
+                         clamp, half_wedge_angle, friction, band)
+        return pb.driver_local_margin(load)
+
+    r_s = float(np.squeeze(r_secondary))
+    guess = load * math.cos(half_wedge_angle) / (2.0 * friction * r_s)  # eq. 22, secondary
+    lo, hi = 0.25 * guess, guess
+    while margin(lo) > 0.0:
+        lo *= 0.5
+    for _ in range(60):
+        if margin(hi) >= 0.0:
+            break
+        lo, hi = hi, 2.0 * hi
+    else:  # pragma: no cover - the push limit grows with the tension level
+        raise RuntimeError("no secondary clamping lets the primary carry the load")
+    return float(brentq(margin, lo, hi, xtol=1e-12 * guess, rtol=1e-14))

@@ -28,11 +28,15 @@ def test_analytic_map_writes_its_table_note_and_figures(tmp_path, capsys):
         assert p["supplied"] is True
         # at need: the transmission efficiency is higher than at the line pressure
         assert p["efficiency_transmission_at_required"] > p["efficiency_transmission_at_circuit"]
+        # the upper estimate: the primary with each element's own normal load (i = 2.6 most)
+        local = p["clamp_secondary_local_capacity"] / p["clamp_secondary_required"]
+        assert local > (1.25 if p["ratio"] == 2.6 else 1.1)
     for name in ("clamping_map.csv", "clamping_map.md", "clamping_pressure.png",
                  "clamping_efficiency_gain.png"):
         assert (out / name).stat().st_size > 0
     text = (out / "clamping_map.md").read_text()
     assert "line pressure" in text and "clamping_pressure.png" in text
+    assert "local-capacity bound" in text
 
 
 def test_bisection_on_sweeps_finds_the_stand_in_slip_limit_and_resumes(tmp_path):

@@ -241,3 +241,65 @@ def test_primary_slip_limit_bites_first_at_low_ratio():
     assert f.slip_limit_pulley == "primary"
     with pytest.raises(GrossSlip, match="primary"):
         forces(2.6, load=1.01 * f.slip_limit_load)
+
+
+def local_clamp(ratio, load=50.0, band=BAND):
+    from variator.tension import primary_local_slip_clamp
+
+    g = geometry(ratio, C, L)
+    return primary_local_slip_clamp(g.r_primary, g.r_secondary, g.wrap_primary, g.wrap_secondary,
+                                    W, load, ALPHA, MU, band)
+
+
+@pytest.mark.parametrize("ratio", [0.8, 2.6])
+def test_local_capacity_push_limit_matches_the_integrated_element_balance(ratio):
+    """At the clamping primary_local_slip_clamp returns, integrating the elements' local balance
+    d(Q - T)/dtheta = (mu / sin alpha)(T - m'v_b^2 - (m_e/t_e) v^2 - Q) over the whole primary
+    wrap (the band tension of belt_forces at that clamping, which varies where the band slides)
+    from the slack strand's Q = 0 gives exactly the pushing strand's Q."""
+    fs = local_clamp(ratio)
+    g = geometry(ratio, C, L)
+    f = belt_forces(g.r_primary, g.r_secondary, g.wrap_primary, g.wrap_secondary, W, 50.0, fs,
+                    ALPHA, MU, BAND, n_points=2001)
+    arc, c = f.primary, f.centrifugal_tension
+    ce = BAND.element_mass_per_length * f.element_speed ** 2
+    k = MU / math.sin(ALPHA)
+    tension = lambda th: np.interp(th, arc.angle, arc.tension)  # noqa: E731
+    slope = np.gradient(arc.tension, arc.angle)
+    sol = solve_ivp(lambda th, q: [np.interp(th, arc.angle, slope)
+                                   + k * (tension(th) - c - ce - q[0])],
+                    (0.0, arc.wrap), [0.0], rtol=1e-11, atol=1e-9, max_step=0.002)
+    assert f.compression_strand_b == 0.0
+    assert sol.y[0, -1] == pytest.approx(f.compression_strand_a, rel=2e-4)
+
+
+def test_local_capacity_is_the_v_belt_capstan_without_band_sliding_or_mass():
+    """No band offset and no masses: the tension is one level T over both wraps and the
+    primary's largest push is T (1 - exp(-mu beta_p / sin alpha)), the V-belt Euler-Eytelwein
+    limit; the clamping that gives it is where the pushing strand asks exactly that."""
+    bare = BandPack(friction=0.09, mass_per_length=0.0, radial_offset=0.0)
+    for ratio in (1.0, 2.6):
+        fs = local_clamp(ratio, band=bare)
+        g = geometry(ratio, C, L)
+        f = belt_forces(g.r_primary, g.r_secondary, g.wrap_primary, g.wrap_secondary, W, 50.0,
+                        fs, ALPHA, MU, bare)
+        t = f.tension_strand_a
+        assert f.tension_strand_b == pytest.approx(t, rel=1e-12)
+        limit = t * (1.0 - math.exp(-MU * float(g.wrap_primary[0]) / math.sin(ALPHA)))
+        assert f.compression_strand_a == pytest.approx(limit, rel=1e-9)
+        # a little more clamping holds with margin, a little less cannot build the push
+        more = belt_forces(g.r_primary, g.r_secondary, g.wrap_primary, g.wrap_secondary, W, 50.0,
+                           1.01 * fs, ALPHA, MU, bare)
+        assert more.compression_strand_a < more.tension_strand_a * (
+            1.0 - math.exp(-MU * float(g.wrap_primary[0]) / math.sin(ALPHA)))
+
+
+def test_local_capacity_asks_more_than_eq_22_at_the_small_driver():
+    """At i = 2.6 (the small primary) the local capacity asks more clamping than eq. 22 does on
+    either pulley, and more (relative to eq. 22) than at i = 1: the push there approaches the
+    band tension."""
+    def over_eq22(ratio):
+        g = geometry(ratio, C, L)
+        eq22_s = 50.0 / float(slip_limit_torque(MU, 1.0, g.r_secondary[0], ALPHA))
+        return local_clamp(ratio) / eq22_s
+    assert over_eq22(2.6) > over_eq22(1.0) > 1.0
