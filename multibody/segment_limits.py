@@ -75,12 +75,16 @@ def _length_limit(inputs) -> int:
     return math.ceil(_physical(inputs) / MAX_ELEMENTS_PER_SEGMENT - 1e-9)
 
 
+def _smaller_radius(inputs) -> float:
+    g = inputs.geometry
+    return min(float(g.r_primary), float(g.r_secondary))
+
+
 def _pitch_limit(inputs) -> int:
     """Smallest N whose pitch p = L / N spans at most REDUCED_PITCH_ANGLE_LIMIT of the smaller
     running radius (the chordal action 1 - cos(p / 2R) grows with its square)."""
-    g = inputs.geometry
-    r_min = min(float(g.r_primary), float(g.r_secondary))
-    return math.ceil(inputs.pulleys.belt_length / (REDUCED_PITCH_ANGLE_LIMIT * r_min) - 1e-9)
+    return math.ceil(inputs.pulleys.belt_length / (REDUCED_PITCH_ANGLE_LIMIT
+                                                   * _smaller_radius(inputs)) - 1e-9)
 
 
 def _validated_limits(inputs) -> list[tuple[int, str]]:
@@ -88,8 +92,7 @@ def _validated_limits(inputs) -> list[tuple[int, str]]:
     at the physical count (which has no reduction error)."""
     n_phys = inputs.segments.physical_elements
     out = []
-    g = inputs.geometry
-    r_min = min(float(g.r_primary), float(g.r_secondary))
+    r_min = _smaller_radius(inputs)
     n_pitch = min(_pitch_limit(inputs), n_phys)
     n = inputs.segments.n_segments
     out.append((n_pitch, f"a segment would span {inputs.pulleys.belt_length / n / r_min:.3f} "
