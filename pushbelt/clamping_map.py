@@ -13,8 +13,8 @@ For every (ratio, secondary load torque, primary speed):
   ``clamp_secondary_local_capacity``: S times the clamping at which the primary carries T when
   each element takes the friction of its own normal load
   (variator.tension.primary_local_slip_clamp), an upper estimate; at 50 N m, 1600 rpm the
-  element model's gross-slip clamping lies between the two (1.08 x eq. 22 against 1.16-1.18 x
-  at i = 0.8-1, 1.25-1.30 x against 1.31 x at i = 2.6).
+  element model's gross-slip clamping lies between the two (1.03-1.08 x eq. 22 against
+  1.16-1.18 x at i = 0.8-1, 1.25-1.30 x against 1.31 x at i = 2.6).
 * **multibody** (:func:`multibody_map`): the smallest secondary clamping at which the element
   model's steady slip (window mean) stays below the margin, by bisection in log(F) from a
   bracket grown from the analytic S = 1 value (:class:`ClampSearch`); every run goes through

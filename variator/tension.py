@@ -84,7 +84,7 @@ its friction are not modelled.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
@@ -533,13 +533,14 @@ def primary_local_slip_clamp(r_primary, r_secondary, wrap_primary, wrap_secondar
     if load <= 0.0:
         return 0.0
 
-    def margin(clamp):
-        pb, _ = _problem(r_primary, r_secondary, wrap_primary, wrap_secondary, omega_primary,
-                         clamp, half_wedge_angle, friction, band)
-        return pb.driver_local_margin(load)
+    # geometry, speeds and band shapes do not depend on the clamping: only F_s varies below
+    fixed, _ = _problem(r_primary, r_secondary, wrap_primary, wrap_secondary, omega_primary,
+                        1.0, half_wedge_angle, friction, band)
 
-    r_s = float(np.squeeze(r_secondary))
-    guess = load * math.cos(half_wedge_angle) / (2.0 * friction * r_s)  # eq. 22, secondary
+    def margin(clamp):
+        return replace(fixed, fs=float(clamp)).driver_local_margin(load)
+
+    guess = load * fixed.cos_a / (2.0 * fixed.mu * fixed.rs)  # eq. 22, secondary
     lo, hi = 0.25 * guess, guess
     while margin(lo) > 0.0:
         lo *= 0.5

@@ -3,9 +3,9 @@
 Default N: the smallest the model can run at the case's ratio (8 segments on the smaller wrap,
 a segment for at most 2.17 elements), about twice that, and the physical count
 L / element_thickness. This is the tool that measures reduced belts, so its runs go outside the
-validated range too (belt.reduced_belt_limits = "warn" on every point; their summaries say so). Each N runs at its own step,
-SAFETY x the model's stable-step estimate (multibody.simulate.stable_step), rounded down to two
-digits, unless --step-size is given. The points run on the sweep machinery (local processes or
+validated range too (belt.reduced_belt_limits = "warn" on every point; their summaries say so).
+Each N runs at its own step, SAFETY x the model's stable-step estimate
+(multibody.simulate.stable_step), rounded down to two digits, unless --step-size is given. The points run on the sweep machinery (local processes or
 --scheduler; DIR/sweep.csv and DIR/points/<id>/; a rerun skips the points already done), then
 DIR/reduction.csv (CONTRACT.md columns and each quantity's relative difference to the largest
 N), DIR/reduction.md and DIR/reduction.png are written. `pushbelt report DIR` recognises the

@@ -16,12 +16,11 @@ from pathlib import Path
 
 import pytest
 
-from pushbelt.simulation import smallest_segment_count
 from postproc.reduction import TOLERANCES, strand_tensions, within
 from pushbelt.analytic_point import slip_limit_torque
 from pushbelt.case import load_case
 from pushbelt.commands.reduction import step_for
-from pushbelt.simulation import run_case
+from pushbelt.simulation import run_case, smallest_segment_count
 
 RUN = {"solver.end_time": 0.45, "solver.steady_window": 0.15, "operating.load_ramp_start": 0.02,
        "operating.load_ramp_duration": 0.08}
