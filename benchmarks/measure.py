@@ -93,18 +93,18 @@ def choose_step(n_elements: int, rule: str = "stable", extra=(), safety: float =
     """The step for N segments. With solver.step_size = "auto" (the default) both rules give
     the step the model chooses itself (multibody.simulate.step_size_of). With a number: rule
     "case" = that number; "stable" = that number, unless it exceeds ``safety`` x the model's
-    explicit stability limit (multibody.simulate.stable_step), then that limit rounded down to
+    explicit stability limit (multibody.simulate.run_limits), then that limit rounded down to
     two digits."""
-    from multibody.simulate import (AUTO_STEP, implicit_friction, prepare, step_limits,
-                                    step_size_of, usable_limits)
+    from multibody.simulate import AUTO_STEP, prepare, run_limits, step_size_of
     from pushbelt.bind import belt_inputs
     from pushbelt.case import load_case
 
     base = load_case(overrides=list(extra))
     case = load_case(overrides=list(extra) + benchmark_overrides(n_elements, base))
     h_case = case.solver.step_size
-    params, layout, _, _ = prepare(belt_inputs(case))
-    limits = usable_limits(step_limits(params, layout), implicit_friction(case.solver))
+    inputs = belt_inputs(case)
+    params, layout, _, _ = prepare(inputs)
+    limits = run_limits(params, layout, inputs)  # the run's own: band substeps, friction
     limit = min(limits)
     if h_case == AUTO_STEP:
         h = step_size_of(case.solver, limits)
@@ -304,7 +304,9 @@ def build_baseline(case, force_function=None):
     """The model's nodes and bodies (multibody/system.py) at the same layout, with exactly one
     native ObjectConnectorSpringDamper between each pair of neighbouring segments, each pair of
     neighbouring band nodes, and each band node and its nearest segment (at rest at the initial
-    state); no user function, no contact law. With ``force_function`` instead: the model's own
+    state); no user function, no contact law. The band nodes and their springs only where they
+    are Exudyn's bodies in the model (solver.band_integration = "solver"; with "substeps" the
+    kernel carries them, and their cost is the model's). With ``force_function`` instead: the model's own
     system (build_system) with that force function and no springs (the empty-callback floor).
     Returns (container, mbs, counts)."""
     import exudyn as exu
@@ -312,16 +314,19 @@ def build_baseline(case, force_function=None):
     from exudyn.itemInterface import (MarkerBodyPosition, MarkerNodePosition,
                                       ObjectConnectorSpringDamper)
 
-    from multibody.simulate import drive_inertias, prepare
+    from multibody.simulate import band_substeps, drive_inertias, prepare
     from pushbelt.bind import belt_inputs
 
     inputs = belt_inputs(case)
     params, layout, par, drive0 = prepare(inputs)
     inertias = drive_inertias(inputs)
+    # the model's own Exudyn bodies: no band nodes where the kernel carries them
+    with_band = not band_substeps(inputs.solver)
     if force_function is not None:
         from multibody.system import build_system
 
-        system = build_system(layout, params, inertias, drive0, force_function)
+        system = build_system(layout, params, inertias, drive0, force_function,
+                              with_band=with_band)
         return system.container, system.mbs, {"generic_ode2": 1, "springs": 0}
 
     exu.config.printToConsole = False
@@ -329,7 +334,7 @@ def build_baseline(case, force_function=None):
     mbs = container.AddSystem()
     from multibody.system import add_bodies
 
-    _, bodies, band_nodes, _ = add_bodies(mbs, layout, params, inertias, drive0)
+    _, bodies, band_nodes, _ = add_bodies(mbs, layout, params, inertias, drive0, with_band)
     seg_markers = [mbs.AddMarker(MarkerBodyPosition(bodyNumber=b, localPosition=[0.0, 0.0, 0.0]))
                    for b in bodies]
     band_markers = [mbs.AddMarker(MarkerNodePosition(nodeNumber=nd)) for nd in band_nodes]
@@ -350,7 +355,7 @@ def build_baseline(case, force_function=None):
     for j in range(nb):  # neighbouring band nodes (closed chain)
         spring(band_markers[j], band_markers[(j + 1) % nb], band_xy[j], band_xy[(j + 1) % nb],
                k_band, c_band)
-    for j, k in enumerate(nearest_segments(layout)):  # band node on its nearest segment
+    for j, k in enumerate(nearest_segments(layout)[:nb]):  # band node on its nearest segment
         spring(band_markers[j], seg_markers[k], band_xy[j], seg_xy[k],
                params.saddle_stiffness, params.saddle_damping)
     mbs.Assemble()

@@ -360,7 +360,9 @@ def markdown(result: dict) -> str:
         "Baseline = "
         "the same Exudyn nodes, bodies, solver and step with one native "
         "`ObjectConnectorSpringDamper` per neighbouring segment pair, band-node pair and band "
-        "node / nearest segment, no user function. Floor = the model's own system with a force "
+        "node / nearest segment, no user function (band nodes only where the model has them "
+        "in Exudyn: with solver.band_integration = \"substeps\" the kernel carries them and "
+        "their cost is the model's). Floor = the model's own system with a force "
         "function returning zeros (Exudyn plus the user-function dispatch). Kernel % = share of "
         "the step in the compiled force kernel (median call on the initial state); wrapper % = "
         "the Python force function around it.", "",

@@ -11,6 +11,9 @@ the uninterrupted one bit for bit:
 - the kernel's buffers: accumulators (energies, time integrals, the PI controller's integral,
   the force-call count), band-node hints, the parameter vector (a coupled circuit writes the
   clamping forces into it), the force vector and the kernel's output and scratch arrays;
+- the kernel's full state and the solver's state at the last step boundary (``q_now``,
+  ``qd_now``, ``q_from``): with solver.band_integration = "substeps" the band nodes live
+  there, not in Exudyn (multibody.kernel.band_substeps);
 - the runner's per-run state (next coupling time), the recorder's samples so far and its next
   sample time, the clamping provider's state (``checkpoint_state()`` / ``restore_state()``);
 - the solver's time at the step boundary: Exudyn accumulates its step times (t += h), so the
@@ -42,7 +45,8 @@ FORMAT = "pushbelt-checkpoint"
 VERSION = 1
 FILE_NAME = "checkpoint"
 # kernel buffers saved and restored in place (names of the runner's bundle)
-BUFFERS = ("acc", "hint", "par", "accel", "fvec", "seg_out", "band_out", "scratch")
+BUFFERS = ("acc", "hint", "par", "accel", "fvec", "seg_out", "band_out", "scratch", "q_now",
+           "qd_now", "q_from")
 # recorder arrays, saved up to the samples taken
 RECORDER_ARRAYS = ("time", "scalars", "pose", "vel", "seg", "band", "bandf", "deformation")
 

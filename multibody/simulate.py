@@ -49,6 +49,15 @@ ONE_EVALUATION_SCHEMES = ("VelocityVerlet",)
 #   0.6 and -0.01 % at 0.5, with slip 0.354 / 0.313 / 0.307 %: 0.5 (the h c / m < 1 of a
 #   linear damper) keeps a margin below the 0.6 that was measured clean.
 AUTO_STEP = "auto"
+# solver.band_integration: the band nodes on their own substeps (multibody.kernel.band_substeps)
+# or the solver's bodies on its step
+BAND_SUBSTEPS, BAND_IN_SOLVER = "substeps", "solver"
+# at most this many band substeps per solver step: the segments take the band's force once per
+# solver step, which biases the belt by O(step) (kernel.band_substeps): measured at i = 1,
+# 0.4 x the slip limit against the band on the solver's step at half its stable step, 2
+# substeps band tension +4.3 %, thrust ratio -3.9 % (within the 5 % the physics is held to at
+# all four points of issue 13), 3: +6.5 / -6.9 %, 4: +7.9 / -9.8 %
+MAX_BAND_SUBSTEPS = 2
 STEP_SAFETY = 0.8
 FRICTION_SAFETY = 0.5
 
@@ -75,18 +84,27 @@ class StopRequest:
     reason: str = ""
 
 
-def step_limits(params, layout, sheave=None) -> tuple[float, float]:
+def band_step_limit(params, layout) -> float:
+    """2 / omega of the band chain on its saddles, sqrt((4 EA / l0 + k_sad) / m_node): a node
+    between two links at their axial wave's highest mode, on a held saddle (the step limit of
+    the band nodes, on the solver's step or on their own substeps)."""
+    k_band = params.band_axial_stiffness / layout.band_rest_length
+    return 2.0 / math.sqrt((4.0 * k_band + params.saddle_stiffness) / params.band_node_mass)
+
+
+def step_limits(params, layout, sheave=None, substeps: bool = False) -> tuple[float, float]:
     """The two parts of the explicit step limit: 2 / omega_max for the stiffest modes (band
-    chain on its saddle, face contacts, wedge; with elastic sheaves their deformation modes,
+    chain on its saddle, :func:`band_step_limit`, MAX_BAND_SUBSTEPS times it when the band
+    takes its own substeps; face contacts; wedge; with elastic sheaves their deformation modes,
     ``sheave`` = (largest modal stiffness [N m/rad], modal inertia [kg m^2]) from
     :func:`sheave_modes`), and 2 m / c for the friction regularisation (a damper of rate
     c / m = mu N / (v_eps m))."""
-    k_band = params.band_axial_stiffness / layout.band_rest_length
     m_b, m_s = params.band_node_mass, params.segment_mass
     k_rad = 2.0 * params.wedge_stiffness * math.sin(params.half_wedge_angle) ** 2
-    omegas = [math.sqrt((4.0 * k_band + params.saddle_stiffness) / m_b),
-              2.0 * math.sqrt(2.0 * params.element_stiffness / m_s),
+    omegas = [2.0 * math.sqrt(2.0 * params.element_stiffness / m_s),
               math.sqrt(4.0 * k_rad / m_s)]
+    band = band_step_limit(params, layout)
+    omegas.append(2.0 / (band * MAX_BAND_SUBSTEPS if substeps else band))
     if sheave is not None and sheave[0] > 0.0:
         # a deformation coordinate on its own spring and on every flank point of the belt
         # (an upper bound: all 2 n points at the full lever), dD/dc = R_g / (sin a cos a)
@@ -114,14 +132,41 @@ def implicit_friction(solver, force_user_function: bool = False) -> bool:
     return solver.integrator in ONE_EVALUATION_SCHEMES and not force_user_function
 
 
+def band_substeps(solver, force_user_function: bool = False) -> bool:
+    """Whether the kernel integrates the band nodes in substeps of the solver's step
+    (solver.band_integration = "substeps", multibody.kernel.band_substeps): with the
+    one-evaluation schemes only, whose forces are set once per step."""
+    return (implicit_friction(solver, force_user_function)
+            and solver.band_integration == BAND_SUBSTEPS)
+
+
+def run_limits(params, layout, inputs, force_user_function: bool = False
+               ) -> tuple[float, float]:
+    """The :func:`step_limits` that bind a run of these inputs: the band chain's as it is when
+    the band nodes are the solver's, MAX_BAND_SUBSTEPS times it when they take their own
+    substeps; the friction's only when it is explicit."""
+    explicit = step_limits(params, layout, sheave_modes(inputs),
+                           band_substeps(inputs.solver, force_user_function))
+    return usable_limits(explicit, implicit_friction(inputs.solver, force_user_function))
+
+
+def band_substep(h: float, params, layout) -> float:
+    """The band's substep within a solver step h: h over the fewest whole substeps that keep
+    it within STEP_SAFETY x :func:`band_step_limit` (the safety the band chain had on the
+    solver's step)."""
+    target = STEP_SAFETY * band_step_limit(params, layout)
+    return h / max(1, math.ceil(h / target * (1.0 - 1e-12)))
+
+
 def usable_limits(limits: tuple[float, float], implicit: bool) -> tuple[float, float]:
     """The :func:`step_limits` that bind a run: the friction's only when it is explicit."""
     return (limits[0], math.inf) if implicit else limits
 
 
-def stable_step(params, layout, implicit: bool = True) -> float:
-    """Largest explicit step: the modes' limit, and the friction's when it is explicit."""
-    return min(usable_limits(step_limits(params, layout), implicit))
+def stable_step(params, layout, implicit: bool = True, substeps: bool = False) -> float:
+    """Largest explicit step: the modes' limit (the band's on its own substeps or not), and
+    the friction's when it is explicit."""
+    return min(usable_limits(step_limits(params, layout, substeps=substeps), implicit))
 
 
 def auto_target(limits: tuple[float, float]) -> float:
@@ -158,8 +203,7 @@ def run_step(inputs) -> tuple[float, float]:
     (no Exudyn): for a caller that needs the step before the run (a checkpoint interval in
     steps, a benchmark)."""
     params, layout, _, _ = prepare(inputs)
-    limits = usable_limits(step_limits(params, layout, sheave_modes(inputs)),
-                           implicit_friction(inputs.solver))
+    limits = run_limits(params, layout, inputs)
     return step_size_of(inputs.solver, limits), min(limits)
 
 
@@ -427,7 +471,8 @@ class _BeltRun:
                 inputs.control, clamp_secondary=float(initial_forces[1])))
         params, layout, par, drive0 = prepare(inputs)
         self.once_per_step = implicit_friction(inputs.solver, force_user_function)
-        explicit_limits = step_limits(params, layout, sheave_modes(inputs))
+        self.substeps = band_substeps(inputs.solver, force_user_function)
+        explicit_limits = step_limits(params, layout, sheave_modes(inputs), self.substeps)
         limits = usable_limits(explicit_limits, self.once_per_step)
         h = step_size_of(inputs.solver, limits)  # "auto": from the model's estimate
         _warn_above_stable_step(h, limits)
@@ -453,19 +498,35 @@ class _BeltRun:
         start = K.make_buffers(par, n, self.buf.hint)  # one evaluation at t = 0 (metadata)
         K.belt_forces(0.0, self.q0, self.v0, *start)
         self.next_progress = 0.0
-        self.accel = np.zeros(self.q0.size)  # the accelerations the solver last used
         if self.once_per_step:  # friction with each contact's end-of-step velocity (issue 13)
             par[K.P_FRICTION_STEP] = h
+        if self.substeps:  # the band nodes on the kernel's own substeps (kernel.band_substeps)
+            par[K.P_BAND_STEP] = band_substep(h, params, layout)
         if checkpoint is not None:
             self._require_step_boundaries()
+        pre_step = self.pre_step_substeps if self.substeps else self.pre_step
         self.system = build_system(layout, params, drive_inertias(inputs), drive0,
                                    force_function=None if self.once_per_step else self.force,
-                                   pre_step_function=self.pre_step if self.once_per_step
-                                   else None)
+                                   pre_step_function=pre_step if self.once_per_step
+                                   else None, with_band=not self.substeps)
         self.inverse_mass = 1.0 / self.system.masses
+        masses = self.system.masses
+        self.solver_index = np.arange(self.q0.size)  # the solver's coordinates in the kernel's
+        self.band_part = slice(3 * n, 3 * n + 2 * nb)  # the band nodes' in the kernel's
+        if self.substeps:
+            ib, ip = 3 * n, 3 * n + 2 * nb
+            self.solver_index = np.r_[0:ib, ip:self.q0.size]
+            masses = np.concatenate([masses[:ib], np.full(2 * nb, params.band_node_mass),
+                                     masses[ib:]])
+        # the kernel's full state (band nodes included) and the solver's part of it
+        self.q_now, self.qd_now = self.q0.copy(), self.v0.copy()
+        self.q_to, self.q_from = self.q0.copy(), self.q0.copy()
+        self.q0_solver = self.q0[self.solver_index]
+        self.v0_solver = self.v0[self.solver_index]
+        self.accel = np.zeros(self.solver_index.size)  # the accelerations the solver last used
+        self.f_solver = np.zeros(self.solver_index.size)
         n_samples = int(math.floor(sol.end_time / sol.sample_period + 1e-9)) + 1
-        self.recorder = _Recorder(n, nb, n_samples, sol.sample_period, self.system.masses,
-                                  self.h)
+        self.recorder = _Recorder(n, nb, n_samples, sol.sample_period, masses, self.h)
         self.meta = _metadata(inputs, params, layout, par, start.acc, self.h, limits,
                               explicit_limits[1])
         self.settings = solver_settings(sol.end_time, self.h)
@@ -523,6 +584,42 @@ class _BeltRun:
         mbs.SetObjectParameter(generic, "forceVector", fvec)
         return True
 
+    def pre_step_substeps(self, mbs, t, generic):
+        """:meth:`pre_step` with the band nodes on the kernel's substeps
+        (kernel.band_substeps): the solver holds the segments and the drive. First the band
+        catches up over the step just made, the segments on the solver's drift; then the
+        forces at the new state as in :meth:`pre_step`, the band taking its own kick of one
+        substep (half of one before the first step)."""
+        h, accel, idx = self.h, self.accel, self.solver_index
+        data = mbs.systemData
+        q_solver = data.GetODE2Coordinates()
+        if (self.checkpoint is not None and t <= self.sol.end_time
+                and self.checkpoint.due(self.stop.requested)):
+            self.save_checkpoint(t, q_solver, data)
+        first = self.buf.acc[K.A_CALLS] == 0.0
+        v_half = data.GetODE2Coordinates_t()
+        if not first:
+            v_half -= (0.5 * h) * accel
+        q, qd = self.q_now, self.qd_now
+        self.q_to[idx] = q_solver
+        if not first:
+            K.band_substeps(self.q_from, self.q_to, q, qd, *self.buf)
+        q[idx] = q_solver
+        qd[idx] = v_half
+        fvec = self.evaluate(t - h, q, qd)
+        band = self.band_part
+        kick = self.par[K.P_BAND_STEP] * (0.5 if first else 1.0) / self.params.band_node_mass
+        qd[band] += kick * fvec[band]
+        f_solver = self.f_solver
+        f_solver[:] = fvec[idx]
+        np.multiply(f_solver, self.inverse_mass, out=accel)
+        if not first:
+            data.SetODE2Coordinates_t(v_half + (0.5 * h) * accel)
+        data.SetODE2Coordinates_tt(accel)
+        mbs.SetObjectParameter(generic, "forceVector", f_solver)
+        self.q_from[:] = self.q_to
+        return True
+
     def _stop_at(self, t, reason, what):
         self.state["stop"] = reason
         self.state["time"] = t
@@ -534,14 +631,16 @@ class _BeltRun:
         """The arrays a checkpoint saves and restores in place (multibody.checkpoint.BUFFERS)."""
         b = self.buf
         return {"acc": b.acc, "hint": b.hint, "par": self.par, "accel": self.accel,
-                "fvec": b.f, "seg_out": b.seg_out, "band_out": b.band_out, "scratch": b.scratch}
+                "fvec": b.f, "seg_out": b.seg_out, "band_out": b.band_out, "scratch": b.scratch,
+                "q_now": self.q_now, "qd_now": self.qd_now, "q_from": self.q_from}
 
     def restore(self, resume) -> None:
         """Put a checkpoint's state in place of the initial one."""
         from multibody import checkpoint as CP
 
         self._require_step_boundaries()
-        CP.restore_run(resume, self.system.mbs, self.settings, self.q0, self.v0, self.buffers,
+        CP.restore_run(resume, self.system.mbs, self.settings, self.q0_solver, self.v0_solver,
+                       self.buffers,
                        self.recorder, self.clamping, self.state)
         self.wall_before = float(resume.header.get("wall_time", 0.0))
         self.next_progress = resume.time
@@ -587,7 +686,8 @@ class _BeltRun:
 
                     CP.solve_resumed(mbs, self.settings, solver, self.h_solver)
                 if self.once_per_step:  # forces, velocities and the last sample at the end
-                    self.pre_step(mbs, self.sol.end_time + self.h, self.system.generic)
+                    last = self.pre_step_substeps if self.substeps else self.pre_step
+                    last(mbs, self.sol.end_time + self.h, self.system.generic)
         except Exception as err:  # noqa: BLE001 - Exudyn wraps our _Stop in its own errors
             status, message = self._failure(err)
         acc = self.buf.acc
@@ -690,6 +790,9 @@ def _metadata(inputs, params, layout, par, eq_acc, h, limits, explicit_friction_
         "clamp_secondary0": float(eq_acc[K.A_AXIAL_S]),
         "ratio": inputs.control.ratio, "load_torque": inputs.drive.load_torque,
         "step_size": h, "step_rule": "auto" if sol.step_size == AUTO_STEP else "given",
+        "band_integration": sol.band_integration if par[K.P_BAND_STEP] > 0.0 else BAND_IN_SOLVER,
+        "band_step": float(par[K.P_BAND_STEP]) or h,
+        "band_step_limit": band_step_limit(params, layout),
         "stable_step_modes": limits[0], "stable_step_friction": explicit_friction_limit,
         "friction_scheme": "implicit" if math.isinf(limits[1]) else "explicit",
         "step_safety": STEP_SAFETY, "friction_safety": FRICTION_SAFETY,

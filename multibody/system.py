@@ -35,14 +35,16 @@ class BeltSystem:
     generic: int = -1   # the generic object carrying the belt forces
 
 
-def add_bodies(mbs, layout, params, inertias: dict, initial_state: tuple):
+def add_bodies(mbs, layout, params, inertias: dict, initial_state: tuple,
+               with_band: bool = True):
     """Add every node and body of the belt at the layout's initial state, in the kernel's
     coordinate order: segments, band nodes, then theta_p, theta_s, x_p, x_s, theta_m, theta_l
     and the sheaves' deformation (e, a, b of the primary, then of the secondary).
 
     inertias: primary, secondary, sheave (mass), motor, load, deformation (modal inertia).
-    initial_state: (q0, v0) of the twelve drive coordinates. Returns (nodes, segment bodies,
-    band nodes, diagonal mass of every coordinate)."""
+    initial_state: (q0, v0) of the twelve drive coordinates. ``with_band`` False leaves the
+    band nodes out (the kernel integrates them: multibody.kernel.band_substeps). Returns
+    (nodes, segment bodies, band nodes, diagonal mass of every coordinate)."""
     nodes, segment_bodies, band_nodes, masses = [], [], [], []
     for pose, vel in zip(layout.segment_pose, layout.segment_velocity):
         node = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[0.0, 0.0, 0.0],
@@ -53,6 +55,8 @@ def add_bodies(mbs, layout, params, inertias: dict, initial_state: tuple):
         nodes.append(node)
         masses += [params.segment_mass, params.segment_mass, params.segment_inertia]
     for pos, vel in zip(layout.band_position, layout.band_velocity):
+        if not with_band:
+            break
         node = mbs.AddNode(NodePoint2D(referenceCoordinates=[0.0, 0.0],
                                        initialCoordinates=pos.tolist(),
                                        initialVelocities=vel.tolist()))
@@ -80,7 +84,7 @@ def add_bodies(mbs, layout, params, inertias: dict, initial_state: tuple):
 
 
 def build_system(layout, params, inertias: dict, initial_state: tuple, force_function=None,
-                 pre_step_function=None) -> BeltSystem:
+                 pre_step_function=None, with_band: bool = True) -> BeltSystem:
     """The belt's bodies (:func:`add_bodies`) and the generic object carrying its forces.
 
     Forces come either from ``force_function`` (an Exudyn force user function, called at every
@@ -92,7 +96,7 @@ def build_system(layout, params, inertias: dict, initial_state: tuple, force_fun
     exu.config.printToConsole = False
     container = exu.SystemContainer()
     mbs = container.AddSystem()
-    nodes, _, _, masses = add_bodies(mbs, layout, params, inertias, initial_state)
+    nodes, _, _, masses = add_bodies(mbs, layout, params, inertias, initial_state, with_band)
     n_coord = len(masses)
     no_mass = exu.MatrixContainer()
     no_mass.SetWithSparseMatrixCSR(n_coord, n_coord, np.zeros((0, 3)), useDenseMatrix=False)

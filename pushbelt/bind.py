@@ -83,7 +83,8 @@ def belt_inputs(case):
                                  equilibrium_interval=o.equilibrium_interval),
         solver=mi.SolverInputs(end_time=s.end_time, step_size=s.step_size,
                                sample_period=s.sample_period, steady_window=s.steady_window,
-                               integrator=s.integrator),
+                               integrator=s.integrator,
+                               band_integration=s.band_integration),
         geometry=operating_geometry(case))
 
 

@@ -282,12 +282,14 @@ class SolverSection(Section):
         "\"auto\" ramp and window follow it)", "s", 0.0, 1e4, lo_open=True)
     step_size: float = param(
         AUTO, "auto: the model's stable-step estimate (multibody.simulate.step_limits) times "
-        "0.8 for the band chain and contacts (60 segments: estimate 8.7e-7 s, 0.95 x runs, "
-        "1.05 x diverges) and, where the friction is explicit (multi-stage schemes), 0.5 for "
-        "the friction regularisation (48 kN: power balance -4.3 % at 0.8, -0.05 % at 0.6), the "
-        "smaller, rounded down to whole steps per sample_period (5.95e-7 s for the default "
-        "case); a number overrides it", "s", 1e-10,
-        1e-2, auto=True)
+        "0.8 for the contacts and the band chain (60 segments: estimate 8.7e-7 s, 0.95 x runs, "
+        "1.05 x diverges; with solver.band_integration = 'substeps' the band chain allows "
+        "multibody.simulate.MAX_BAND_SUBSTEPS of its own substeps per step) and, where the "
+        "friction is explicit (multi-stage schemes), 0.5 for the friction regularisation "
+        "(48 kN: power balance -4.3 % at 0.8, -0.05 % at 0.6), the smaller, rounded down to "
+        "whole steps per sample_period (1.19e-6 s for the default case, 5.95e-7 s with the "
+        "band on the solver's step); a number overrides it (the band's substeps then follow "
+        "it)", "s", 1e-10, 1e-2, auto=True)
     sample_period: float = param(1e-4, "chosen", "s", 1e-9, 10.0)
     steady_window: float = param(
         AUTO, "auto: the last 0.4 x solver.end_time (after a ramp ending later: 2/3 of the time "
@@ -295,6 +297,16 @@ class SolverSection(Section):
     integrator: str = param("VelocityVerlet", "DESIGN: cheapest stable explicit solver",
                             choices=("VelocityVerlet", "RK44", "ExplicitEuler",
                                      "ExplicitMidpoint"))
+    band_integration: str = param(
+        "substeps", "measured (issue 13): 'substeps': the kernel integrates the band nodes in "
+        "two substeps of each solver step (multibody.kernel.band_substeps), so the band "
+        "chain's axial wave sets half the step it did; 72 / 80 segments, i = 1 and 2, 0.4 and "
+        "0.8 x the slip limit, against 'solver' at half its stable step: slip -1.6 to -4.0 %, "
+        "band tension within 4.3 %, thrust ratio within 3.9 %, efficiency within 0.36 %, power "
+        "balance within 0.02 %; cost 0.35-0.43 x (72 / 156 / 400 segments: 76.8 / 354 / 1813 "
+        "against 216 / 816 / 5140 s per simulated s); 'solver': the band nodes are the solver's "
+        "bodies on its step (multi-stage integrators and a force user function always do "
+        "this)", choices=("substeps", "solver"))
 
     def check(self):
         if self.step_size != AUTO and self.step_size > self.sample_period:

@@ -11,6 +11,7 @@ DESIGN.md section or equation, assembled in :mod:`.assembly`:
 - :mod:`.faces`: rocking edge and upper face point on the next segment.
 - :mod:`.band`: band links, band nodes on the crowned saddles and under the ears, the crown's
   gradient terms.
+- :mod:`.band_substeps`: the band nodes on their own substeps of the solver's step.
 - :mod:`.drive`: speed servo or induction motor and primary shaft (ERRATA 25), secondary shaft,
   load inertia and brake (ERRATA 26), ratio controller and sheave clamping.
 - :mod:`.bookkeeping`: watchdog, outputs, works and time integrals.
@@ -24,7 +25,9 @@ Every elastic force is the exact gradient of the energy the law adds to ``A_POTE
 (tests/unit/test_multibody_kernel.py checks it by finite differences): a law whose reference
 geometry moves with a coordinate (the tangent-point shift, the crown) adds that derivative too.
 
-Usage: ``buf = make_buffers(par, n_segments, hint)``, then ``belt_forces(t, q, qd, *buf)``.
+Usage: ``buf = make_buffers(par, n_segments, hint)``, then ``belt_forces(t, q, qd, *buf)``;
+with the band on its substeps (par[P_BAND_STEP] > 0) also
+``band_substeps(q_from, q_to, q, qd, *buf)`` before each call (multibody.simulate).
 """
 from __future__ import annotations
 
@@ -34,9 +37,10 @@ from pathlib import Path
 
 from multibody.kernel import slots as _slots
 from multibody.kernel.assembly import belt_forces
+from multibody.kernel.band_substeps import band_substeps
 from multibody.kernel.slots import *  # noqa: F401,F403 - the slot names are the kernel's API
 
-__all__ = ["belt_forces", *_slots.__all__]
+__all__ = ["belt_forces", "band_substeps", *_slots.__all__]
 
 
 def _dependencies() -> list[Path]:
@@ -49,7 +53,8 @@ def _dependencies() -> list[Path]:
 
 
 def _refresh_stale_cache(stamp: Path | None = None, flush=None) -> bool:
-    """Flush belt_forces' numba cache when a source compiled into it changed.
+    """Flush the numba caches of belt_forces and band_substeps when a source compiled into
+    them changed.
 
     numba's cache watches only the file of the cached function (assembly.py); the inlined laws
     and the frozen slot numbers come from the other modules, so an edit there would otherwise
@@ -66,7 +71,11 @@ def _refresh_stale_cache(stamp: Path | None = None, flush=None) -> bool:
             return False
     except OSError:
         pass
-    (flush or belt_forces.recompile)()  # drops the cached code; compiles at the next call
+    if flush is None:
+        belt_forces.recompile()  # drops the cached code; compiles at the next call
+        band_substeps.recompile()
+    else:
+        flush()
     try:
         stamp.parent.mkdir(parents=True, exist_ok=True)
         tmp = stamp.with_name(f"{stamp.name}.{os.getpid()}.tmp")

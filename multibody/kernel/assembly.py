@@ -19,14 +19,15 @@ from multibody.kernel.drive import (primary_drive, ratio_controller, secondary_l
                                     sheave_clamping)
 from multibody.kernel.faces import face_forces
 from multibody.kernel.sheave import sheave_elasticity
-from multibody.kernel.slots import (A_FRICTION_ITERS, D_OPEN_P, D_OPEN_S, D_THETA_P, D_THETA_S,
+from multibody.kernel.slots import (A_BAND_SUB_CROWN, A_BAND_SUB_DISS, A_FRICTION_ITERS,
+                                    D_OPEN_P, D_OPEN_S, D_THETA_P, D_THETA_S,
                                     D_X_P, D_X_S, OK,
                                     P_ALPHA, P_BAND_H, P_BLEND, P_C_BAND, P_C_E, P_C_SAD, P_C_W,
                                     P_CENTER_DISTANCE, P_DELTA0_P, P_DELTA0_S, P_EAR_CLEAR,
                                     P_FACE_H, P_FLANK_X, P_FLANK_Y, P_K_BAND, P_K_E, P_K_SAD,
                                     P_K_W, P_L0_BAND, P_MU, P_MU_B, P_RG0_P, P_RG0_S, P_SEG_LEN,
                                     P_V_EPS, P_FRICTION_STEP, P_SEG_MASS, P_SEG_INERTIA,
-                                    P_BAND_NODE_MASS, P_SHEAVE_ELASTIC)
+                                    P_BAND_NODE_MASS, P_SHEAVE_ELASTIC, P_BAND_STEP)
 from multibody.kernel.wedge import (Pulley, WedgeLaw, flank_friction, groove,
                                     tangent_directions, wedge_forces)
 
@@ -60,8 +61,11 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
                          2.0 * par[P_K_W] * sa * sa, 2.0 * par[P_C_W] * sa * sa,
                          par[P_MU], v_eps2, RAMP_PEN, par[P_FRICTION_STEP],
                          1.0 / (sa * math.cos(alpha)))
+    # band nodes integrated by the kernel (band_substeps): their friction on their own substep
+    h_band = par[P_BAND_STEP]
     saddle_law = SaddleLaw(half, par[P_BLEND], par[P_BAND_H], par[P_EAR_CLEAR], par[P_K_SAD],
-                           par[P_C_SAD], par[P_MU_B], v_eps2, RAMP_PEN, par[P_FRICTION_STEP],
+                           par[P_C_SAD], par[P_MU_B], v_eps2, RAMP_PEN,
+                           h_band if h_band > 0.0 else par[P_FRICTION_STEP],
                            par[P_BAND_NODE_MASS])
 
     # the grooves from the sheave travels, the tangent points of the running path
@@ -99,6 +103,7 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
         potential, p_diss, worst_pen, worst_idx, worst_kind)
 
     # band pack: links, nodes on the saddles and under the ears, the crown's own forces
+    p_not_band = p_diss
     potential, p_diss, status, worst_strain = band_links(
         q, qd, f, band_out, ib, par[P_K_BAND], par[P_C_BAND], par[P_L0_BAND], potential, p_diss,
         status)
@@ -106,6 +111,14 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
         q, qd, f, hint, band_out, scratch, ib, saddle_law, potential, p_diss, worst_pen,
         worst_idx, worst_kind)
     p_crown = crown_forces(f, scratch, rgd_p, rgd_s)
+    if h_band > 0.0:
+        # the band's powers over the solver's step: the substeps before this call (booked by
+        # band_substeps.band_substeps) and this one, each over its substep (rectangle rule)
+        h_step = par[P_FRICTION_STEP]
+        p_diss = p_not_band + ((p_diss - p_not_band) * h_band + acc[A_BAND_SUB_DISS]) / h_step
+        p_crown = (p_crown * h_band + acc[A_BAND_SUB_CROWN]) / h_step
+        acc[A_BAND_SUB_DISS] = 0.0
+        acc[A_BAND_SUB_CROWN] = 0.0
     if elastic:  # the sheaves' own springs and dampers; held coordinates stay at 0
         potential, p_diss = sheave_elasticity(q, qd, f, par, ip, potential, p_diss)
     if wedge_law.h > 0.0:  # flank friction last: with every other force on the segments known

@@ -84,6 +84,8 @@ P_C_OPEN_P = 61          # primary groove-opening modal damping [N m s/rad]
 P_C_OPEN_S = 62          # secondary groove-opening modal damping [N m s/rad]
 P_C_TILT_P = 63          # primary sheave-tilt modal damping [N m s/rad]
 P_C_TILT_S = 64          # secondary sheave-tilt modal damping [N m s/rad]
+P_BAND_STEP = 65         # substep of the band nodes integrated by the kernel (band_substeps;
+                         # 0: the band nodes are the solver's, on its step) [s]
 
 # --- accumulators acc[A_*]: carried between calls, and the outputs of the last call -----------
 A_T_LAST = 0             # time of the last call that advanced the integrals [s]
@@ -125,6 +127,8 @@ A_INT_OMEGA_S = 33
 A_INT_RATIO_GEO = 34
 A_CLAMP_P_DES = 35       # primary force the ratio controller demands [N]
 A_FRICTION_ITERS = 36    # Newton iterations of the implicit friction in the last call
+A_BAND_SUB_DISS = 37     # energy the band dissipated in the substeps before this call [J]
+A_BAND_SUB_CROWN = 38    # the crowns' work on the groove motion in those substeps [J]
 
 # --- per-segment diagnostics seg_out[k, S_*] --------------------------------------------------
 S_FACE_ROCK = 0          # face force at the rocking edge on the next segment [N]

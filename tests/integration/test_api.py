@@ -132,7 +132,7 @@ def test_report_is_the_report_command_and_an_unsaved_run_is_saved_beside_it(api_
 
 
 def test_divergence_raises_with_the_partial_run(tmp_path):
-    case = pushbelt.default_case().with_({"solver.end_time": 0.02, "solver.step_size": 4e-6})
+    case = pushbelt.default_case().with_({"solver.end_time": 0.02, "solver.step_size": 8e-6})
     with pytest.raises(pushbelt.SimulationDiverged) as err:
         pushbelt.simulate(case)
     assert err.value.exit_status == 3

@@ -217,12 +217,12 @@ def _suggested_step(message):
 
 def test_too_large_step_stops_early_with_exit_3_and_a_step_that_works(tmp_path):
     out = tmp_path / "big-step"
-    done = run_cli(simulate_cli("--json", "--out", str(out), "--set", "solver.step_size=4e-6"),
+    done = run_cli(simulate_cli("--json", "--out", str(out), "--set", "solver.step_size=8e-6"),
                    tmp_path)
     assert done.returncode == 3, done.stderr
     message = done.stderr.strip().splitlines()[-1]
     assert strict_json(done.stdout) == strict_json((out / "summary.json").read_text())
-    m = re.search(r"diverged at t = (\S+) s: (.+?); likely cause: solver\.step_size = 4e-06 s",
+    m = re.search(r"diverged at t = (\S+) s: (.+?); likely cause: solver\.step_size = 8e-06 s",
                   message)
     assert m, message
     assert 0.0 < float(m.group(1)) < 1e-3  # caught within a few hundred steps, not at the end
@@ -234,7 +234,7 @@ def test_too_large_step_stops_early_with_exit_3_and_a_step_that_works(tmp_path):
         assert all(np.isfinite(data[k]).all() for k in data.files if data[k].dtype.kind == "f")
 
     step = _suggested_step(message)
-    assert step < 4e-6
+    assert step < 8e-6
     ok = run_cli(simulate_cli("--json", *sets(SHORT), "--set", f"solver.step_size={step!r}",
                               "--set", "solver.sample_period=1e-4"), tmp_path)
     assert ok.returncode == 0, ok.stderr
@@ -273,19 +273,21 @@ def test_exudyn_failure_mid_run_exits_3_keeping_the_results(tmp_path, monkeypatc
     real_build = system.build_system
 
     def build_breaking(layout, params, inertias, initial_state, force_function=None,
-                       pre_step_function=None):
+                       pre_step_function=None, with_band=True):
         if force_function is not None:
             def force(mbs, t, item, q, q_t):
                 f = force_function(mbs, t, item, q, q_t)
                 return f[:-1] if t > 1e-3 else f
-            return real_build(layout, params, inertias, initial_state, force_function=force)
+            return real_build(layout, params, inertias, initial_state, force_function=force,
+                              with_band=with_band)
 
         def pre_step(mbs, t, generic):  # hand Exudyn a force vector of the wrong size
             ok = pre_step_function(mbs, t, generic)
             if t > 1e-3:
                 mbs.SetObjectParameter(generic, "forceVector", [0.0])
             return ok
-        return real_build(layout, params, inertias, initial_state, pre_step_function=pre_step)
+        return real_build(layout, params, inertias, initial_state, pre_step_function=pre_step,
+                          with_band=with_band)
 
     monkeypatch.setattr(system, "build_system", build_breaking)
     case = load_case(None, SHORT)

@@ -80,16 +80,19 @@ def test_a_refused_segment_count_becomes_the_smallest_accepted_one():
     assert M.admissible_n(72) == (72, "")
 
 
-def test_baseline_has_one_relaxed_native_spring_per_neighbour_pair_and_no_user_function():
+@pytest.mark.parametrize("band, n_band", [("solver", 216), ("substeps", 0)])
+def test_baseline_has_one_relaxed_native_spring_per_neighbour_pair_and_no_user_function(
+        band, n_band):
+    """The model's own Exudyn bodies: 3 band nodes per reduced segment (multibody.parameters)
+    when they are the solver's, none when the kernel carries them on its substeps."""
     import exudyn as exu
 
     from multibody.system import SOLVERS, solver_settings
 
-    case = M.benchmark_case(72, 0.005, 0.01)
+    case = M.benchmark_case(72, 0.005, 0.01, [f'solver.band_integration="{band}"'])
     container, mbs, counts = M.build_baseline(case)
     n, nb = counts["segments"], counts["band_nodes"]
-    assert (n, nb) == (72, 216) and counts["springs"] == n + 2 * nb  # 3 band nodes per
-    # reduced segment (multibody.parameters)
+    assert (n, nb) == (72, n_band) and counts["springs"] == n + 2 * nb
     kinds = [mbs.GetObject(i)["objectType"] for i in range(mbs.systemData.NumberOfObjects())]
     assert kinds.count("ConnectorSpringDamper") == n + 2 * nb
     assert kinds.count("RigidBody2D") == n and kinds.count("MassPoint2D") == nb
@@ -113,12 +116,12 @@ def test_floor_is_the_models_own_system_with_the_given_force_function():
 
     from multibody.system import SOLVERS, solver_settings
 
-    case = M.benchmark_case(72, 0.005, 0.01)
+    case = M.benchmark_case(72, 0.005, 0.01)  # the band nodes on the kernel's substeps
     container, mbs, counts = M.build_baseline(case, force)
     kinds = [mbs.GetObject(i)["objectType"] for i in range(mbs.systemData.NumberOfObjects())]
     assert kinds.count("GenericODE2") == 1 and "ConnectorSpringDamper" not in kinds
     mbs.SolveDynamic(solver_settings(1e-5, 1e-6), solverType=SOLVERS["VelocityVerlet"])
-    assert calls and set(calls) == {3 * 72 + 2 * 216 + K.N_DRIVE}
+    assert calls and set(calls) == {3 * 72 + K.N_DRIVE}
 
 
 def _fake_result(points, memory=None):
