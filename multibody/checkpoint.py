@@ -60,9 +60,9 @@ class CheckpointError(ValueError):
 @functools.cache
 def model_tag() -> str:
     """Tag of the model version: the checkpoint format version, the kernel's and recorder's
-    slot names and the source of the model's packages (multibody, hydraulics, variator). A
-    checkpoint with another tag was written by other code, which would not continue the run
-    bit for bit: it is refused."""
+    slot names and the source of the model's packages (multibody with its kernel, hydraulics,
+    variator). A checkpoint with another tag was written by other code, which would not
+    continue the run bit for bit: it is refused."""
     from multibody import kernel as K
     from multibody.result import SCALARS
 
@@ -71,8 +71,8 @@ def model_tag() -> str:
                                    "scalars": SCALARS}).encode("utf-8"))
     root = Path(__file__).resolve().parent.parent
     for package in ("multibody", "hydraulics", "variator"):
-        for source in sorted((root / package).glob("*.py")):
-            h.update(f"{package}/{source.name}|".encode())
+        for source in sorted((root / package).rglob("*.py")):  # the kernel's modules too
+            h.update(f"{source.relative_to(root).as_posix()}|".encode())
             h.update(source.read_bytes())
     return h.hexdigest()[:16]
 

@@ -504,10 +504,9 @@ class _BeltRun:
             par[K.P_BAND_STEP] = band_substep(h, params, layout)
         if checkpoint is not None:
             self._require_step_boundaries()
-        pre_step = self.pre_step_substeps if self.substeps else self.pre_step
         self.system = build_system(layout, params, drive_inertias(inputs), drive0,
                                    force_function=None if self.once_per_step else self.force,
-                                   pre_step_function=pre_step if self.once_per_step
+                                   pre_step_function=self.pre_step if self.once_per_step
                                    else None, with_band=not self.substeps)
         self.inverse_mass = 1.0 / self.system.masses
         masses = self.system.masses
@@ -565,7 +564,10 @@ class _BeltRun:
         """Velocity Verlet with the forces set once per step (exactly the solver's scheme):
         Exudyn has just completed the last step's second half-kick with the previous step's
         forces; rebuild the half-step velocity, evaluate the forces at the new positions,
-        complete the half-kick with them and hand them to the solver for the next step."""
+        complete the half-kick with them and hand them to the solver for the next step. With
+        the band on its own substeps (kernel.band_substeps) the band first catches up over the
+        step just made and then takes its own kick (:meth:`_band_catch_up`,
+        :meth:`_band_kick`)."""
         h, accel = self.h, self.accel
         data = mbs.systemData
         q = data.GetODE2Coordinates()
@@ -576,7 +578,11 @@ class _BeltRun:
         v_half = data.GetODE2Coordinates_t()
         if not first:
             v_half -= (0.5 * h) * accel
-        fvec = self.evaluate(t - h, q, v_half)  # Exudyn passes the end time of the step
+        if self.substeps:
+            fvec = self._band_kick(self.evaluate(t - h, *self._band_catch_up(q, v_half, first)),
+                                   first)
+        else:
+            fvec = self.evaluate(t - h, q, v_half)  # Exudyn passes the end time of the step
         np.multiply(fvec, self.inverse_mass, out=accel)
         if not first:
             data.SetODE2Coordinates_t(v_half + (0.5 * h) * accel)
@@ -584,41 +590,29 @@ class _BeltRun:
         mbs.SetObjectParameter(generic, "forceVector", fvec)
         return True
 
-    def pre_step_substeps(self, mbs, t, generic):
-        """:meth:`pre_step` with the band nodes on the kernel's substeps
-        (kernel.band_substeps): the solver holds the segments and the drive. First the band
-        catches up over the step just made, the segments on the solver's drift; then the
-        forces at the new state as in :meth:`pre_step`, the band taking its own kick of one
-        substep (half of one before the first step)."""
-        h, accel, idx = self.h, self.accel, self.solver_index
-        data = mbs.systemData
-        q_solver = data.GetODE2Coordinates()
-        if (self.checkpoint is not None and t <= self.sol.end_time
-                and self.checkpoint.due(self.stop.requested)):
-            self.save_checkpoint(t, q_solver, data)
-        first = self.buf.acc[K.A_CALLS] == 0.0
-        v_half = data.GetODE2Coordinates_t()
-        if not first:
-            v_half -= (0.5 * h) * accel
-        q, qd = self.q_now, self.qd_now
+    def _band_catch_up(self, q_solver, v_half, first: bool):
+        """The kernel's full state at the solver's new step boundary: the band moved over the
+        step just made (kernel.band_substeps, the segments and drive on the solver's drift
+        from the last boundary, ``q_from``), the solver's coordinates and half-step velocities
+        as they are."""
+        idx, q, qd = self.solver_index, self.q_now, self.qd_now
         self.q_to[idx] = q_solver
         if not first:
             K.band_substeps(self.q_from, self.q_to, q, qd, *self.buf)
+        self.q_from[:] = self.q_to
         q[idx] = q_solver
         qd[idx] = v_half
-        fvec = self.evaluate(t - h, q, qd)
+        return q, qd
+
+    def _band_kick(self, fvec, first: bool):
+        """The band's kick of one substep with the forces just evaluated (half of one before the
+        first step, as the solver's own first half-kick); returns the solver's share of the
+        forces."""
         band = self.band_part
         kick = self.par[K.P_BAND_STEP] * (0.5 if first else 1.0) / self.params.band_node_mass
-        qd[band] += kick * fvec[band]
-        f_solver = self.f_solver
-        f_solver[:] = fvec[idx]
-        np.multiply(f_solver, self.inverse_mass, out=accel)
-        if not first:
-            data.SetODE2Coordinates_t(v_half + (0.5 * h) * accel)
-        data.SetODE2Coordinates_tt(accel)
-        mbs.SetObjectParameter(generic, "forceVector", f_solver)
-        self.q_from[:] = self.q_to
-        return True
+        self.qd_now[band] += kick * fvec[band]
+        self.f_solver[:] = fvec[self.solver_index]
+        return self.f_solver
 
     def _stop_at(self, t, reason, what):
         self.state["stop"] = reason
@@ -686,8 +680,7 @@ class _BeltRun:
 
                     CP.solve_resumed(mbs, self.settings, solver, self.h_solver)
                 if self.once_per_step:  # forces, velocities and the last sample at the end
-                    last = self.pre_step_substeps if self.substeps else self.pre_step
-                    last(mbs, self.sol.end_time + self.h, self.system.generic)
+                    self.pre_step(mbs, self.sol.end_time + self.h, self.system.generic)
         except Exception as err:  # noqa: BLE001 - Exudyn wraps our _Stop in its own errors
             status, message = self._failure(err)
         acc = self.buf.acc

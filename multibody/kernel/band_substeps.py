@@ -26,18 +26,26 @@ band's stored and kinetic energy are state functions, recorded at the samples.
 
 Limits, measured (72 / 80 segments, i = 1 and 2, 0.4 and 0.8 x the slip limit, against the
 single-step model at half its stable step; the note of issue 13): the segments take the band's
-force sampled once per solver step while the band takes theirs substep by substep, and the
-segments' velocity steps at every solver step shake the nodes on their saddles; the
-compression-only saddle turns the shaking into a longer band path. The bias grows with H: at
-two substeps the band tension is up 3.9 % and the thrust ratio down 4.3 % (i = 1, 0.4 x), at
-four substeps 7.9 % and 9.8 %. multibody.simulate.MAX_BAND_SUBSTEPS keeps it within the
-5 % the model's physics is held to. Two remedies were tried and lost: a momentum-exact
-exchange (the segments take the band's mean force over the step: it lags by half a step, and
-the band coupling neighbouring segments grows under the lag, power balance -3 %), and impulse
-multiple time stepping (r-RESPA: the segments take the band's forces at every substep and the
-slow forces as impulses; the impulses reach the band chain's axial modes, which span 0 to
-2.7e6 rad/s, so some mode sits at H omega = pi for any H above 1.2e-6 s: band tension +20 %,
-power balance -2.1 % at four substeps).
+force once per solver step, at its end, while the band takes theirs substep by substep, and that
+biases the belt by O(H). At i = 1, 0.4 x: two substeps band tension +4.3 %, thrust ratio
+-3.9 %; three +6.5 / -6.9 %; four +7.9 / -9.8 %. Without load it shows as a steady drift from
+the start: at four substeps both moveable sheaves close about 1.4 um more in 3 ms than with the
+band on the solver's step, the segments ride 3 um further out and the band tension rises 100 N
+more; four times the saddle damping leaves it (so it is not the nodes ringing on their
+saddles).
+multibody.simulate.MAX_BAND_SUBSTEPS = 2 keeps it within the 5 % the physics is held to.
+Tried and lost:
+- the segments' momentum along their direction made whole (they take the band's impulse of the
+  step along t): no change;
+- the band's mean force over the step (momentum exact): it lags by half a step, and a leapfrog
+  oscillator under a lagged force grows (characteristic roots of product 1 + (H omega)^2 / 2);
+  power balance -3 %;
+- a C1 segment path for the band (the last step's acceleration carried on): it carries the
+  sampled force's noise; slip +34 %;
+- impulse multiple time stepping (r-RESPA: the segments in the fast loop with the band, the slow
+  forces as impulses): the impulses reach the band chain's axial modes, which span 0 to
+  2.7e6 rad/s, so some mode sits at H omega = pi for any H above 1.2e-6 s; band tension +20 %,
+  power balance -2.1 % at four substeps.
 """
 from __future__ import annotations
 
