@@ -287,9 +287,8 @@ class SolverSection(Section):
         "multibody.simulate.MAX_BAND_SUBSTEPS of its own substeps per step) and, where the "
         "friction is explicit (multi-stage schemes), 0.5 for the friction regularisation "
         "(48 kN: power balance -4.3 % at 0.8, -0.05 % at 0.6), the smaller, rounded down to "
-        "whole steps per sample_period (1.19e-6 s for the default case, 5.95e-7 s with the "
-        "band on the solver's step); a number overrides it (the band's substeps then follow "
-        "it)", "s", 1e-10, 1e-2, auto=True)
+        "whole steps per sample_period (5.95e-7 s for the default case, 1.19e-6 s with the "
+        "band on its substeps); a number overrides it (the band's substeps then follow it)", "s", 1e-10, 1e-2, auto=True)
     sample_period: float = param(1e-4, "chosen", "s", 1e-9, 10.0)
     steady_window: float = param(
         AUTO, "auto: the last 0.4 x solver.end_time (after a ramp ending later: 2/3 of the time "
@@ -298,15 +297,17 @@ class SolverSection(Section):
                             choices=("VelocityVerlet", "RK44", "ExplicitEuler",
                                      "ExplicitMidpoint"))
     band_integration: str = param(
-        "substeps", "measured (issue 13): 'substeps': the kernel integrates the band nodes in "
-        "two substeps of each solver step (multibody.kernel.band_substeps), so the band "
-        "chain's axial wave sets half the step it did; 72 / 80 segments, i = 1 and 2, 0.4 and "
-        "0.8 x the slip limit, against 'solver' at half its stable step: slip -1.6 to -4.0 %, "
-        "band tension within 4.3 %, thrust ratio within 3.9 %, efficiency within 0.36 %, power "
-        "balance within 0.02 %; cost 0.35-0.43 x (72 / 156 / 400 segments: 76.8 / 354 / 1813 "
-        "against 216 / 816 / 5140 s per simulated s); 'solver': the band nodes are the solver's "
-        "bodies on its step (multi-stage integrators and a force user function always do "
-        "this)", choices=("substeps", "solver"))
+        "solver", "measured (issue 13): 'solver': the band nodes are the solver's bodies on its "
+        "step, the model every reduced-belt rule was measured on (multi-stage integrators and a "
+        "force user function always do this); 'substeps' (opt in, Velocity Verlet): the kernel "
+        "integrates the band nodes in two substeps of each solver step "
+        "(multibody.kernel.band_substeps), so the step doubles and a run costs 0.35-0.43 x "
+        "(72 / 156 / 400 segments: 76.8 / 354 / 1813 against 216 / 816 / 5140 s per "
+        "simulated s); against 'solver' at half its stable step (72 / 80 segments, i = 1 and 2, "
+        "0.4 and 0.8 x the slip limit): slip -1.6 to -4.0 %, band tension within 4.3 %, thrust "
+        "ratio within 3.9 %, efficiency within 0.36 %, power balance within 0.02 %; but the "
+        "reduced belt at i = 2.6 (95 segments) then slips 15.5 % more than the full belt "
+        "against 14.5 %, over issue 12's 15 %", choices=("substeps", "solver"))
 
     def check(self):
         if self.step_size != AUTO and self.step_size > self.sample_period:

@@ -5,7 +5,8 @@ a segment for at most 2.17 elements), about twice that, and the physical count
 L / element_thickness. This is the tool that measures reduced belts, so its runs go outside the
 validated range too (belt.reduced_belt_limits = "warn" on every point; their summaries say so).
 Each N runs at its own step, SAFETY x the model's stable-step estimate
-(multibody.simulate.stable_step), rounded down to two digits, unless --step-size is given. The points run on the sweep machinery (local processes or
+(multibody.simulate.stable_step; with the band on its substeps at most the step "auto" takes),
+rounded down to two digits, unless --step-size is given. The points run on the sweep machinery (local processes or
 --scheduler; DIR/sweep.csv and DIR/points/<id>/; a rerun skips the points already done), then
 DIR/reduction.csv (CONTRACT.md columns and each quantity's relative difference to the largest
 N), DIR/reduction.md and DIR/reduction.png are written. `pushbelt report DIR` recognises the
@@ -59,8 +60,9 @@ def check_counts(case, counts) -> list[int]:
     return sorted(set(counts))
 
 
-def stable_step_of(case) -> float:
-    """The model's stable-step estimate for this case (no integration)."""
+def run_steps_of(case) -> tuple[float, float]:
+    """(the step "auto" would choose, the model's stable-step estimate) for this case (no
+    integration)."""
     import warnings
 
     from multibody.simulate import run_step
@@ -68,12 +70,22 @@ def stable_step_of(case) -> float:
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return run_step(belt_inputs(case))[1]
+        return run_step(belt_inputs(case.with_overrides({"solver.step_size": "auto"})))
+
+
+def stable_step_of(case) -> float:
+    """The model's stable-step estimate for this case (no integration)."""
+    return run_steps_of(case)[1]
 
 
 def step_for(case, safety: float = SAFETY) -> float:
-    """safety x the stable estimate, rounded down to two significant digits."""
-    h = safety * stable_step_of(case)
+    """safety x the stable estimate, rounded down to two significant digits; with the band on
+    its own substeps (solver.band_integration = "substeps") never above the step "auto" takes:
+    beyond it the band's substeps bias the belt more (multibody.kernel.band_substeps)."""
+    auto, stable = run_steps_of(case)
+    h = safety * stable
+    if case.solver.band_integration == "substeps":
+        h = min(h, auto)
     scale = 10.0 ** (math.floor(math.log10(h)) - 1)
     return math.floor(h / scale) * scale
 

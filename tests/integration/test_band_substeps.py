@@ -1,8 +1,7 @@
 """The band nodes on the kernel's own substeps (solver.band_integration = "substeps", issue 13):
-one substep is the single-step scheme itself, the default halves the band chain's share of the
-step and still closes the energy balance, multi-stage integrators keep the band on the solver's
-step, and (slow) the physics stays within the issue's 5 % of the single-step model at half its
-stable step."""
+one substep is the single-step scheme itself, two double the step and still close the energy
+balance, multi-stage integrators keep the band on the solver's step, and (slow) the physics
+stays within the issue's 5 % of the single-step model at half its stable step."""
 import math
 
 import numpy as np
@@ -67,10 +66,11 @@ def test_one_substep_is_the_single_step_scheme():
         assert np.allclose(a, b, rtol=1e-6, atol=1e-6 * np.abs(b).max()), name
 
 
-def test_the_default_halves_the_band_chains_share_and_closes_the_energy_balance():
-    summary, sub = run({})
-    _, ref = run({"solver.band_integration": BAND_IN_SOLVER})
+def test_two_substeps_double_the_step_and_close_the_energy_balance():
+    summary, sub = run({"solver.band_integration": BAND_SUBSTEPS})
+    _, ref = run({})  # the default: the band on the solver's step
     meta = sub.meta
+    assert ref.meta["band_integration"] == BAND_IN_SOLVER
     assert meta["band_integration"] == BAND_SUBSTEPS
     assert meta["step_size"] / meta["band_step"] == pytest.approx(MAX_BAND_SUBSTEPS)
     assert meta["band_step"] <= STEP_SAFETY * meta["band_step_limit"] * (1 + 1e-12)
@@ -94,7 +94,7 @@ def test_the_physics_does_not_move(ratio, fraction, tmp_path):
     torque = fraction * slip_limit_torque(base)
     case = base.with_overrides({"operating.load_torque": torque})
     runs = {}
-    for name, over in (("substeps", {}), ("reference", {
+    for name, over in (("substeps", {"solver.band_integration": BAND_SUBSTEPS}), ("reference", {
             "solver.band_integration": BAND_IN_SOLVER,
             "solver.step_size": 0.5 * run_limit(case)})):
         c = case.with_overrides(over)

@@ -130,9 +130,9 @@ def test_overload_slips_grossly():
 @pytest.mark.slow
 def test_halving_the_step_changes_slip_and_tension_little():
     """Convergence: halving the step changes steady slip by < 5 % (or 0.05 percentage points)
-    and the band tension by < 5 % (issue 13's tolerance). Halving the auto step takes the band
-    from two substeps to one (kernel.band_substeps): measured 3.7 % in the band tension, whose
-    O(step) bias the substeps bring; with the band on the solver's step it was 0.5 %."""
+    and the band tension by < 2 % (with the band on the solver's step, the default; with
+    solver.band_integration = "substeps" halving takes the band from two substeps to one and
+    moves the band tension by 3.7 %, the substeps' O(step) bias: kernel.band_substeps)."""
     from multibody.simulate import run_step
     from pushbelt.bind import belt_inputs
 
@@ -141,7 +141,7 @@ def test_halving_the_step_changes_slip_and_tension_little():
     _, _, b = run(loaded(0.4, f"solver.step_size={h / 2!r}"))
     assert abs(a["slip"] - b["slip"]) < max(0.05 * abs(b["slip"]), 5e-4)
     for key in ("band_tension_max", "band_tension_min"):
-        assert a[key] == pytest.approx(b[key], rel=0.05)
+        assert a[key] == pytest.approx(b[key], rel=0.02)
 
 
 @pytest.mark.slow
@@ -198,11 +198,10 @@ def test_band_tension_follows_the_analytic_profile(ratio, n, step):
 
 @pytest.mark.slow
 def test_load_ramp_finds_the_slip_limit():
-    """A slow ramp to 1.3 x on the full belt (what the model runs above 0.5 x): the largest
-    torque the belt transmits (5 ms means) lies within 15 % of the analytic slip limit
-    2 mu F R / cos(alpha). Measured 1.064 x (1.101 x with the band on the solver's step); the
-    72-segment belt, outside its validated range there, gave 1.158 x (1.090 x)."""
-    case, result, _ = run(loaded(1.3, end=0.4, window=0.02, n=156))
+    """A slow ramp to 1.3 x: the largest torque the belt transmits (5 ms means) lies within
+    15 % of the analytic slip limit 2 mu F R / cos(alpha). Measured 1.090 x (the full belt
+    1.101 x; with the band on its substeps 1.158 x and 1.064 x: kernel.band_substeps)."""
+    case, result, _ = run(loaded(1.3, REDUCED_OVERLOAD, end=0.4, window=0.02))
     t = result.time
     w = 50
     integral = result.series("int_torque_belt_s")

@@ -28,7 +28,7 @@ def test_force_release_resumes_bit_for_bit_and_reports_its_equilibrium():
     case = load_case(None, FORCE)
     written = []
     full = simulate(case, checkpoint=Checkpointer(
-        "unused", dump_case(case, comments=False), every_steps=1800,  # 2.1, 4.3 ms
+        "unused", dump_case(case, comments=False), every_steps=3600,
         write_bytes=lambda path, data: written.append(data)))
     times = [decode(w).time for w in written]
     # one checkpoint inside the equilibrium interval (2-3 ms), one after the release

@@ -81,10 +81,10 @@ def test_rigid_sheaves_more_primary_force_lowers_the_ratio_at_once():
 # allowed), and 0.27 x the CMM law with the model's own D (-0.0908 1/s at +10 %; g(s) is our
 # reading). Rigid sheaves: -0.0128 1/s at +10 % (the rigid hold still drifts +0.010 1/s at the
 # release), 1.9 x slower than elastic.
-# With the band on its own substeps (issue 13, the default since): -0.0271 1/s at +10 % and
-# -0.0901 at +30 %, 21 % apart per log imbalance (within the 25 %: the linearity test passes),
-# and 0.30 x the CMM law. The band on the solver's step gives the figures above to the digit;
-# the substeps moved the +10 % rate by 9 %, so the linearity's pass is not a creep-law fix.
+# Re-measured after issue 13's band substeps: the default (the band on the solver's step) gives
+# the figures above to the digit. With solver.band_integration = "substeps": -0.0271 1/s at
+# +10 % and -0.0901 at +30 %, 21 % apart per log imbalance (within the 25 %), and 0.30 x the
+# CMM law; the substeps move the +10 % rate by 9 %, so that pass is not a creep-law fix.
 NO_CREEP = pytest.mark.xfail(strict=False, reason=(
     "measured: the creep is 0.27-0.30 x the CMM law at +10 % (i = 1, 1600 rpm) and 21-36 % "
     "steeper per log imbalance at +30 % than at +10 % (the band on its substeps or on the "

@@ -23,8 +23,8 @@ SHORT = ["solver.end_time=0.004", "solver.steady_window=0.002", "operating.load_
          "operating.load_ramp_duration=0.002", "solver.sample_period=2e-4"]
 CASES = {
     "default": SHORT,
-    # the band nodes on the solver's step (the model before the band's substeps, issue 13)
-    "band_in_solver": SHORT + ['solver.band_integration="solver"'],
+    # the band nodes on the kernel's own substeps (issue 13)
+    "band_substeps": SHORT + ['solver.band_integration="substeps"'],
     "ratio_2": SHORT + ["operating.ratio=2", "belt.n_elements=80", "solver.step_size=5e-7",
                         "operating.load_torque=59"],
     # the coupled circuit (48 kN from the line pressure) and the induction-motor driveline

@@ -116,12 +116,12 @@ def test_floor_is_the_models_own_system_with_the_given_force_function():
 
     from multibody.system import SOLVERS, solver_settings
 
-    case = M.benchmark_case(72, 0.005, 0.01)  # the band nodes on the kernel's substeps
+    case = M.benchmark_case(72, 0.005, 0.01)
     container, mbs, counts = M.build_baseline(case, force)
     kinds = [mbs.GetObject(i)["objectType"] for i in range(mbs.systemData.NumberOfObjects())]
     assert kinds.count("GenericODE2") == 1 and "ConnectorSpringDamper" not in kinds
     mbs.SolveDynamic(solver_settings(1e-5, 1e-6), solverType=SOLVERS["VelocityVerlet"])
-    assert calls and set(calls) == {3 * 72 + K.N_DRIVE}
+    assert calls and set(calls) == {3 * 72 + 2 * 216 + K.N_DRIVE}
 
 
 def _fake_result(points, memory=None):
