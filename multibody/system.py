@@ -54,9 +54,8 @@ def add_bodies(mbs, layout, params, inertias: dict, initial_state: tuple,
             nodeNumber=node, mass=params.segment_mass, inertia=params.segment_inertia)))
         nodes.append(node)
         masses += [params.segment_mass, params.segment_mass, params.segment_inertia]
-    for pos, vel in zip(layout.band_position, layout.band_velocity):
-        if not with_band:
-            break
+    band = zip(layout.band_position, layout.band_velocity) if with_band else ()
+    for pos, vel in band:
         node = mbs.AddNode(NodePoint2D(referenceCoordinates=[0.0, 0.0],
                                        initialCoordinates=pos.tolist(),
                                        initialVelocities=vel.tolist()))
