@@ -163,10 +163,9 @@ def usable_limits(limits: tuple[float, float], implicit: bool) -> tuple[float, f
     return (limits[0], math.inf) if implicit else limits
 
 
-def stable_step(params, layout, implicit: bool = True, substeps: bool = False) -> float:
-    """Largest explicit step: the modes' limit (the band's on its own substeps or not), and
-    the friction's when it is explicit."""
-    return min(usable_limits(step_limits(params, layout, substeps=substeps), implicit))
+def stable_step(params, layout, implicit: bool = True) -> float:
+    """Largest explicit step: the modes' limit, and the friction's when it is explicit."""
+    return min(usable_limits(step_limits(params, layout), implicit))
 
 
 def auto_target(limits: tuple[float, float]) -> float:
@@ -520,8 +519,6 @@ class _BeltRun:
         # the kernel's full state (band nodes included) and the solver's part of it
         self.q_now, self.qd_now = self.q0.copy(), self.v0.copy()
         self.q_to, self.q_from = self.q0.copy(), self.q0.copy()
-        self.q0_solver = self.q0[self.solver_index]
-        self.v0_solver = self.v0[self.solver_index]
         self.accel = np.zeros(self.solver_index.size)  # the accelerations the solver last used
         self.f_solver = np.zeros(self.solver_index.size)
         n_samples = int(math.floor(sol.end_time / sol.sample_period + 1e-9)) + 1
@@ -633,9 +630,9 @@ class _BeltRun:
         from multibody import checkpoint as CP
 
         self._require_step_boundaries()
-        CP.restore_run(resume, self.system.mbs, self.settings, self.q0_solver, self.v0_solver,
-                       self.buffers,
-                       self.recorder, self.clamping, self.state)
+        idx = self.solver_index  # the solver's initial state: the kernel's without the band
+        CP.restore_run(resume, self.system.mbs, self.settings, self.q0[idx], self.v0[idx],
+                       self.buffers, self.recorder, self.clamping, self.state)
         self.wall_before = float(resume.header.get("wall_time", 0.0))
         self.next_progress = resume.time
         self.meta["resumed_from"] = resume.time

@@ -11,27 +11,24 @@ import math
 
 import numba
 
-from multibody.kernel.band import (SaddleLaw, band_links, crown_forces, frames_and_crowns,
-                                  saddle_forces)
+from multibody.kernel.band import (band_links, crown_forces, frames_and_crowns, saddle_forces,
+                                  saddle_law_of)
 from multibody.kernel.bookkeeping import (advance_integrals, latch_status, store_outputs,
                                           watchdog)
 from multibody.kernel.drive import (primary_drive, ratio_controller, secondary_load,
                                     sheave_clamping)
 from multibody.kernel.faces import face_forces
+from multibody.kernel.penalty import RAMP_PEN
 from multibody.kernel.sheave import sheave_elasticity
-from multibody.kernel.slots import (A_BAND_SUB_CROWN, A_BAND_SUB_DISS, A_FRICTION_ITERS,
-                                    D_OPEN_P, D_OPEN_S, D_THETA_P, D_THETA_S,
-                                    D_X_P, D_X_S, OK,
-                                    P_ALPHA, P_BAND_H, P_BLEND, P_C_BAND, P_C_E, P_C_SAD, P_C_W,
-                                    P_CENTER_DISTANCE, P_DELTA0_P, P_DELTA0_S, P_EAR_CLEAR,
-                                    P_FACE_H, P_FLANK_X, P_FLANK_Y, P_K_BAND, P_K_E, P_K_SAD,
-                                    P_K_W, P_L0_BAND, P_MU, P_MU_B, P_RG0_P, P_RG0_S, P_SEG_LEN,
-                                    P_V_EPS, P_FRICTION_STEP, P_SEG_MASS, P_SEG_INERTIA,
-                                    P_BAND_NODE_MASS, P_SHEAVE_ELASTIC, P_BAND_STEP)
+from multibody.kernel.slots import (A_BAND_SUB_CROWN, A_BAND_SUB_DISS, A_FRICTION_ITERS, D_OPEN_P,
+                                    D_OPEN_S, D_THETA_P, D_THETA_S, D_X_P, D_X_S, OK, P_ALPHA,
+                                    P_BAND_H, P_C_BAND, P_C_E, P_C_W, P_CENTER_DISTANCE,
+                                    P_DELTA0_P, P_DELTA0_S, P_FACE_H, P_FLANK_X, P_FLANK_Y,
+                                    P_K_BAND, P_K_E, P_K_W, P_L0_BAND, P_MU, P_RG0_P, P_RG0_S,
+                                    P_SEG_LEN, P_V_EPS, P_FRICTION_STEP, P_SEG_MASS,
+                                    P_SEG_INERTIA, P_SHEAVE_ELASTIC, P_BAND_STEP)
 from multibody.kernel.wedge import (Pulley, WedgeLaw, flank_friction, groove,
                                     tangent_directions, wedge_forces)
-
-RAMP_PEN = 1e-6  # m: contact damping fades in over the first micrometre of penetration
 
 
 @numba.njit(cache=True)
@@ -63,10 +60,7 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
                          1.0 / (sa * math.cos(alpha)))
     # band nodes integrated by the kernel (band_substeps): their friction on their own substep
     h_band = par[P_BAND_STEP]
-    saddle_law = SaddleLaw(half, par[P_BLEND], par[P_BAND_H], par[P_EAR_CLEAR], par[P_K_SAD],
-                           par[P_C_SAD], par[P_MU_B], v_eps2, RAMP_PEN,
-                           h_band if h_band > 0.0 else par[P_FRICTION_STEP],
-                           par[P_BAND_NODE_MASS])
+    saddle_law = saddle_law_of(par, h_band if h_band > 0.0 else par[P_FRICTION_STEP])
 
     # the grooves from the sheave travels, the tangent points of the running path
     rg_p, rgd_p, rrun_p = groove(par[P_RG0_P], par[P_DELTA0_P], q[i_xp], qd[i_xp], ta)

@@ -16,8 +16,10 @@ from typing import NamedTuple
 
 import numba
 
-from multibody.kernel.penalty import penalty, point_velocity, smoothstep
-from multibody.kernel.slots import (B_SADDLE_FRICTION, B_SADDLE_NORMAL, B_SLIDE, B_TENSION,
+from multibody.kernel.penalty import RAMP_PEN, penalty, point_velocity, smoothstep
+from multibody.kernel.slots import (P_BAND_H, P_BAND_NODE_MASS, P_BLEND, P_C_SAD, P_EAR_CLEAR,
+                                    P_K_SAD, P_MU_B, P_SEG_LEN, P_V_EPS,
+                                    B_SADDLE_FRICTION, B_SADDLE_NORMAL, B_SLIDE, B_TENSION,
                                     BAD_NUMBER, KIND_EAR, KIND_SADDLE, SC_COS, SC_DV_DKAPPA,
                                     SC_KAPPA, SC_KAPPA_DRUN_P, SC_KAPPA_DX, SC_KAPPA_DY, SC_SIN)
 
@@ -36,6 +38,15 @@ class SaddleLaw(NamedTuple):
     ramp_pen: float  # [m]
     h: float         # step of the local implicit friction (:func:`node_friction`); 0: explicit
     m_node: float    # band node mass [kg]
+
+
+@numba.njit(cache=True, inline="always")
+def saddle_law_of(par, h):
+    """The :class:`SaddleLaw` of ``par``, its node friction taken over the step h (0: the
+    explicit law)."""
+    return SaddleLaw(0.5 * par[P_SEG_LEN], par[P_BLEND], par[P_BAND_H], par[P_EAR_CLEAR],
+                     par[P_K_SAD], par[P_C_SAD], par[P_MU_B], par[P_V_EPS] * par[P_V_EPS],
+                     RAMP_PEN, h, par[P_BAND_NODE_MASS])
 
 
 @numba.njit(cache=True, inline="always")

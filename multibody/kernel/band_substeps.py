@@ -53,16 +53,13 @@ import math
 
 import numba
 
-from multibody.kernel.band import (SaddleLaw, band_links, crown_forces, frames_and_crowns,
-                                   saddle_forces)
+from multibody.kernel.band import (band_links, crown_forces, frames_and_crowns, saddle_forces,
+                                   saddle_law_of)
 from multibody.kernel.slots import (A_BAND_SUB_CROWN, A_BAND_SUB_DISS, D_X_P, D_X_S, P_ALPHA,
-                                    P_BAND_H, P_BAND_NODE_MASS, P_BAND_STEP, P_BLEND, P_C_BAND,
-                                    P_C_SAD, P_CENTER_DISTANCE, P_DELTA0_P, P_DELTA0_S,
-                                    P_EAR_CLEAR, P_FRICTION_STEP, P_K_BAND, P_K_SAD, P_L0_BAND,
-                                    P_MU_B, P_RG0_P, P_RG0_S, P_SEG_LEN, P_V_EPS)
+                                    P_BAND_H, P_BAND_NODE_MASS, P_BAND_STEP, P_C_BAND,
+                                    P_CENTER_DISTANCE, P_DELTA0_P, P_DELTA0_S, P_FRICTION_STEP,
+                                    P_K_BAND, P_L0_BAND, P_RG0_P, P_RG0_S, P_SEG_LEN)
 from multibody.kernel.wedge import groove
-
-RAMP_PEN = 1e-6  # m: as assembly.RAMP_PEN (contact damping fades in over the first micrometre)
 
 
 @numba.njit(cache=True)
@@ -95,8 +92,7 @@ def band_substeps(q_from, q_to, q, qd, f, par, hint, acc, seg_out, band_out, scr
     seg_len = par[P_SEG_LEN]
     cx = (0.0, par[P_CENTER_DISTANCE])
     m_node = par[P_BAND_NODE_MASS]
-    law = SaddleLaw(0.5 * seg_len, par[P_BLEND], par[P_BAND_H], par[P_EAR_CLEAR], par[P_K_SAD],
-                    par[P_C_SAD], par[P_MU_B], par[P_V_EPS] * par[P_V_EPS], RAMP_PEN, h, m_node)
+    law = saddle_law_of(par, h)
     e_diss = 0.0
     e_crown = 0.0
     for s in range(1, n_sub):

@@ -6,6 +6,8 @@ from __future__ import annotations
 import numba
 
 
+RAMP_PEN = 1e-6  # m: contact damping fades in over the first micrometre of penetration
+
 @numba.njit(cache=True, inline="always")
 def smoothstep(x):
     """C1 step 3x^2 - 2x^3 from 0 (x <= 0) to 1 (x >= 1), and its slope."""
