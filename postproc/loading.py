@@ -36,6 +36,7 @@ SEGMENT_FORCE_NAMES = ("face_rock", "face_top", "gap", "wedge_p", "wedge_s", "fr
 BAND_FORCE_NAMES = ("tension",)
 RUN_META_KEYS = ("r_running", "wraps", "half_wedge_angle", "friction", "window_start",
                  "window_end", "segment_length")
+HYDRAULICS_PREFIX = "hydraulics_"  # results arrays of the coupled circuit (multibody.clamping)
 TEXT_COLUMNS = frozenset({"point_id", "model", "status", "error", "regime", "warnings"})
 
 
@@ -63,6 +64,10 @@ class RunResults:
     case: dict
     status: str = "complete"
     notes: list[str] = field(default_factory=list)
+    # the coupled circuit's series (hydraulics.enabled): name -> array at every coupling step
+    # ("time" [s], "p_primary", "p_secondary", ... [Pa], "spool" [-1, 1], forces [N]); empty
+    # for a run without the circuit
+    hydraulics: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def n_segments(self) -> int:
@@ -209,7 +214,9 @@ def load_run(path) -> RunResults:
                      segment_pose=np.asarray(arrays["segment_pose"], dtype=float),
                      segment_velocity=np.asarray(arrays["segment_velocity"], dtype=float),
                      segment=seg, band_position=np.asarray(arrays["band_position"], dtype=float),
-                     band=band, meta=run, summary=summary, case=case, status=status)
+                     band=band, meta=run, summary=summary, case=case, status=status,
+                     hydraulics={k[len(HYDRAULICS_PREFIX):]: np.asarray(v, dtype=float)
+                                 for k, v in arrays.items() if k.startswith(HYDRAULICS_PREFIX)})
     if status != "complete":
         res.notes.append(f"the run is {status}: {summary.get('message', '')}".rstrip(": "))
     if res.window().sum() < 2:

@@ -226,7 +226,20 @@ def _ratio_figure(ctx: RunContext) -> list:
             f"{_f(summary.get('thrust_ratio_equilibrium'))}", "",
             Figure("ratio_time.png", "Geometric ratio over time",
                    partial(plot_ratio_time, run.time, run.scalars["ratio_geo"], window=w,
-                           fit=fit, release_time=run.meta.get("release_time")))]
+                           fit=fit, release_time=run.meta.get("release_time"))),
+            *_pressure_figure(ctx)]
+
+
+def _pressure_figure(ctx: RunContext) -> list:
+    """A coupled run's ratio with the circuit's pressures and spool (hydraulics.enabled)."""
+    from postproc.shifting import plot_shift_with_pressures
+
+    run = ctx.run
+    if not {"time", "p_primary", "p_secondary"} <= set(run.hydraulics):
+        return []
+    return [Figure("ratio_pressures.png", "Ratio, cylinder pressures and spool over time",
+                   partial(plot_shift_with_pressures, run.time, run.scalars["ratio_geo"],
+                           run.hydraulics, release_time=run.meta.get("release_time")))]
 
 
 def efficiency(ctx: RunContext) -> list:

@@ -57,6 +57,41 @@ def plot_ratio_time(time, ratio, path, window=None, fit=None, release_time=None,
     plt.close(fig)
 
 
+def plot_shift_with_pressures(time, ratio, hydraulics, path, release_time=None,
+                              title="Shift under the hydraulic circuit"):
+    """A coupled run's shift (hydraulics.enabled): the geometric ratio over time above, the
+    circuit's primary and secondary (line) cylinder pressures [bar] below with the spool
+    opening (+1 A supply edge, -1 B drain edge, 0 neutral) on its own axis. ``hydraulics``:
+    the run's circuit series (postproc.loading.RunResults.hydraulics, SI)."""
+    plt = _pyplot()
+    fig, (ax_r, ax_p) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    ax_r.plot(time, ratio, lw=0.9, label="i = R_s / R_p (sheave positions)")
+    ax_r.set_ylabel("geometric ratio i [-]")
+    ax_r.set_title(title)
+    t = np.asarray(hydraulics["time"], dtype=float)
+    for key, label in (("p_primary", "primary cylinder"), ("p_secondary", "secondary (line)")):
+        if key in hydraulics:
+            ax_p.plot(t, np.asarray(hydraulics[key]) / 1e5, lw=0.9, label=label)  # Pa -> bar
+    ax_p.set_ylabel("pressure [bar]")
+    ax_p.set_xlabel("time [s]")
+    if "spool" in hydraulics:
+        ax_s = ax_p.twinx()
+        ax_s.plot(t, hydraulics["spool"], color="0.4", lw=0.8, ls="--", label="spool")
+        ax_s.set_ylabel("spool opening (A +1, B -1)")
+        ax_s.set_ylim(-1.1, 1.1)
+        ax_s.legend(fontsize=8, loc="center right")
+    for ax in (ax_r, ax_p):
+        if release_time is not None and math.isfinite(release_time) and release_time > 0:
+            ax.axvline(release_time, color="k", ls=":", lw=0.8,
+                       label=f"release {release_time:.3g} s" if ax is ax_r else None)
+        ax.grid(alpha=0.3)
+    ax_r.legend(fontsize=8)
+    ax_p.legend(fontsize=8, loc="center")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def has_shift_axes(columns) -> bool:
     """A sweep folder the shift-rate map applies to: it varies a primary force step or
     clamp_primary and its table holds the ratio rate."""

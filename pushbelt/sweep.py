@@ -47,10 +47,13 @@ FIXED_COLUMNS = ("point_id", "model")
 RESULT_COLUMNS = ("status", "error", "wall_time")
 # summary keys of a multibody run added after the first sweep tables: the step the run used and
 # its warnings, the ratio shifting keys (multibody.result.SHIFT_KEYS, issue 14), the sliding
-# dither (multibody.result.DITHER_KEYS, issue 12) (an older folder keeps its header without
-# them, see SweepTable's ``added``)
+# dither (multibody.result.DITHER_KEYS, issue 12), the transmission efficiency ([losses]) and
+# the spiral running (multibody.result.SPIRAL_KEYS, issue 14) (an older folder keeps its header
+# without them, see SweepTable's ``added``)
 RUN_COLUMNS = ("step_size", "warnings", "ratio_start", "ratio_end", "ratio_rate",
-               "thrust_ratio_equilibrium", "sliding_dither_primary", "sliding_dither_secondary")
+               "thrust_ratio_equilibrium", "sliding_dither_primary", "sliding_dither_secondary",
+               "efficiency_transmission", "radius_excursion_primary",
+               "radius_excursion_secondary", "sheave_delta_primary", "sheave_delta_secondary")
 
 
 # --- one point ------------------------------------------------------------------------------------

@@ -49,12 +49,23 @@ def _line(values) -> bytes:
     return buffer.getvalue().encode("utf-8")
 
 
+def _is_older_header(header, columns, added) -> bool:
+    """The header of a table an older version started: ``columns`` in their order with some
+    of the ``added`` ones (those later versions added) left out."""
+    if set(header) - set(columns) or len(set(header)) != len(header):
+        return False
+    if not set(columns) - set(header) <= set(added):
+        return False
+    return header == [c for c in columns if c in set(header)]
+
+
 class SweepTable:
     """Append-only CSV table of one sweep folder; use as a context manager (holds the lock).
 
-    ``added``: columns of ``columns`` that a later version of pushbelt added (the summary's
-    step_size and warnings): a folder whose table was started without them keeps its header,
-    and its new rows leave them out, so an existing sweep still resumes."""
+    ``added``: columns of ``columns`` that later versions of pushbelt added (the summary's
+    step_size and warnings, the shift and spiral keys): a folder whose table was started
+    without some of them keeps its header, and its new rows leave those out, so an existing
+    sweep still resumes."""
 
     def __init__(self, directory, columns, added=()):
         self.directory = Path(directory)
@@ -108,8 +119,7 @@ class SweepTable:
             return []
         reader = csv.reader(io.StringIO(data.decode("utf-8")))
         header = next(reader)
-        if header != self.columns and header == [c for c in self.columns
-                                                 if c not in self.added]:
+        if header != self.columns and _is_older_header(header, self.columns, self.added):
             self.columns = header  # an older table: keep its columns
         if header != self.columns:
             raise CaseError("--out", str(self.directory),

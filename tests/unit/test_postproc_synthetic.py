@@ -47,7 +47,7 @@ def tangent(path, s):
     return (x1 - x0) / d, (y1 - y0) / d
 
 
-def write_synthetic_run(folder, fmt_names=None):
+def write_synthetic_run(folder, fmt_names=None, extra=None):
     from pushbelt.store import atomic_write_npz
 
     path = BeltPath(R_P, R_S, C)
@@ -106,7 +106,8 @@ def write_synthetic_run(folder, fmt_names=None):
               "band_forces": band_f.astype(np.float32),
               "scalar_names": np.array(fmt_names or names),
               "segment_force_names": np.array(SEGMENT_FORCE_NAMES),
-              "band_force_names": np.array(["tension", "saddle_normal", "saddle_friction", "slide"])}
+              "band_force_names": np.array(["tension", "saddle_normal", "saddle_friction", "slide"]),
+              **(extra or {})}
     atomic_write_npz(folder / "results.npz", arrays, metadata=meta)
     (folder / "summary.json").write_text(json.dumps({"status": "complete", "slip": SLIP}))
     return path

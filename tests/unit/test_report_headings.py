@@ -66,6 +66,25 @@ def test_the_run_report_keeps_every_heading_and_figure(synthetic_run, tmp_path):
     assert "not drawn" not in text and "analytic profile missing" in text
 
 
+def test_a_coupled_run_adds_its_ratio_with_the_pressures(tmp_path):
+    """A run with the circuit's series (hydraulics.enabled) gets the shift figure with the
+    cylinder pressures and the spool; the series are read back in SI as written."""
+    from tests.unit.test_postproc_synthetic import write_synthetic_run
+
+    t = np.linspace(0.0, 0.04, 201)
+    write_synthetic_run(tmp_path / "run", extra={
+        "hydraulics_time": t, "hydraulics_p_primary": 20e5 + 5e7 * t,
+        "hydraulics_p_secondary": np.full_like(t, 47e5),
+        "hydraulics_spool": np.where(t > 0.01, 1.0, 0.0)})
+    run = load_run(tmp_path / "run")
+    assert run.hydraulics["p_primary"][-1] == pytest.approx(40e5)
+    ref = AnalyticReference(values={"slip_limit_torque": 120.0, "thrust_ratio_no_load": 1.1},
+                            forces=None)
+    out = REPORT.write_run_report(run, tmp_path / "report", ref)
+    assert set(out["figures"]) == RUN_FIGURES | {"ratio_pressures.png"}
+    assert "not drawn" not in Path(out["report"]).read_text()
+
+
 def synthetic_sweep(folder) -> SweepResults:
     """A crossed sweep of speed, ratio, clamping force and load with every column the report
     reads, traction following a saturating law (tanh) so that each group has a slip limit."""

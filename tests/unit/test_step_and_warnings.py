@@ -191,12 +191,39 @@ def test_warnings_are_one_cell_and_an_older_table_keeps_its_header(tmp_path):
         SweepTable(tmp_path / "old", new_columns[:-1] + ["other"], added=("warnings",)).open()
 
 
+def test_a_table_started_between_two_versions_resumes(tmp_path):
+    """A folder whose table has some of the added columns (a version that had step_size and
+    warnings, but not the spiral keys added since) keeps its header; one with an added
+    column out of order, or with a column the sweep does not have, is refused."""
+    from pushbelt.sweep import RUN_COLUMNS, table_columns
+    from pushbelt.sweep_table import SweepTable
+
+    new_columns = table_columns([], "multibody")
+    middle = [c for c in new_columns if c not in ("radius_excursion_primary",
+                                                  "radius_excursion_secondary")]
+    with SweepTable(tmp_path / "mid", middle) as table:
+        table.append({"point_id": "p1", "model": "multibody", "status": "complete"})
+    with SweepTable(tmp_path / "mid", new_columns, added=RUN_COLUMNS) as table:
+        assert table.columns == middle and table.done_ids == {"p1"}
+    swapped = list(middle)
+    i, j = swapped.index("step_size"), swapped.index("warnings")
+    swapped[i], swapped[j] = swapped[j], swapped[i]
+    for k, header in enumerate((swapped, middle + ["other"])):
+        with SweepTable(tmp_path / f"bad{k}", header) as table:
+            pass
+        with pytest.raises(CaseError, match="different sweep"):
+            SweepTable(tmp_path / f"bad{k}", new_columns, added=RUN_COLUMNS).open()
+
+
 def test_multibody_sweep_columns_hold_the_step_and_the_warnings():
     from pushbelt.sweep import table_columns
 
     mb = table_columns([], "multibody")
     assert mb.index("power_balance_error") < mb.index("step_size") < mb.index("warnings")
     assert "warnings" not in table_columns([], "analytic")
+    from multibody.result import SPIRAL_KEYS
+
+    assert set(SPIRAL_KEYS) | {"efficiency_transmission"} <= set(mb)  # every summary key
 
 
 # --- the report ------------------------------------------------------------------------------
