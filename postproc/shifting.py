@@ -148,9 +148,23 @@ def cmm_line(speed_rpm, imbalance, base, rows=()):
     return np.asarray(rate), delta, source
 
 
+def less_equilibrium_drift(pts) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(imbalance, rate) of one speed's shift points, the rate less that of the point released
+    at the equilibrium itself (imbalance 0: the drift the reading of the equilibrium leaves,
+    as tests/integration/test_shifting_slow.py measures it) where the points hold one; and
+    whether they did. The CMM law has no such drift, so this is the rate to set beside it."""
+    x = np.array([p[0] for p in pts], dtype=float)
+    y = np.array([p[1] for p in pts], dtype=float)
+    at_zero = np.abs(x) < 1e-9
+    if not at_zero.any():
+        return x, y, False
+    return x, y - y[at_zero].mean(), True
+
+
 def plot_shift_map(rows, base, path):
     """Shift rate d i/dt against the log imbalance ln(F_p/F_s) - ln(F_p/F_s)_eq, one curve per
-    primary speed, with the CMM law drawn in for each."""
+    primary speed (less its release at the equilibrium where the sweep has one,
+    :func:`less_equilibrium_drift`), with the CMM law drawn in for each."""
     plt = _pyplot()
     default_speed = base.get("operating", {}).get("input_speed_rpm", 1600.0)
     points = shift_points(rows, default_speed)
@@ -158,10 +172,10 @@ def plot_shift_map(rows, base, path):
         raise ValueError("no complete point with a ratio rate and both thrust ratios")
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for k, (speed, pts) in enumerate(sorted(points.items())):
-        x = np.array([p[0] for p in pts])
-        y = np.array([p[1] for p in pts])
+        x, y, corrected = less_equilibrium_drift(pts)
         colour = f"C{k % 10}"
-        ax.plot(x, y, "o-", color=colour, label=f"model, {speed:g} rpm")
+        ax.plot(x, y, "o-", color=colour, label=f"model, {speed:g} rpm"
+                + (" (less its release at the equilibrium)" if corrected else ""))
         xs = np.linspace(min(x.min(), 0.0), max(x.max(), 0.0), 50)
         group = [r for r in rows if _speed(r, default_speed) == speed]
         rate, delta, source = cmm_line(speed, xs, base, group)

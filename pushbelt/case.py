@@ -166,7 +166,11 @@ class ContactSection(Section):
         "72 segments: 0.892 / 0.849 / 0.832 % at 0.003 / 0.001 / 0.0003 m/s. At 0.8 x the creep "
         "is the segments' sliding dither instead (docs/reduction.md): 72 segments slip 4.42 / "
         "3.95 / 4.23 % at 0.03 / 0.003 / 0.001 m/s, so a lower v_eps buys nothing there; the "
-        "cost per step is the same", "m/s", 1e-5, 1.0)
+        "cost per step is the same. Creep-mode shifting (operating.primary_control 'force' or "
+        "'hydraulic' on elastic sheaves) slides radially at 0.3-4 mm/s, mostly inside this "
+        "regularisation: use 0.00075 there (shift rates within 5 % of 0.0003; at 0.003 the "
+        "+10 % rate is 13 % low and 36 % steeper per log imbalance at +30 %, 10 % at 0.00075; "
+        "docs/shifting.md)", "m/s", 1e-5, 1.0)
     band_damping_ratio: float = param(0.05, "DESIGN: about 5 % of critical per link", "", 0.0, 2.0)
 
 

@@ -1,11 +1,12 @@
 """Ratio shifting under "force" control (issue 14, must-hold; slow: 0.4 s runs of the default
-belt, 72 segments, i = 1, 1600 rpm unless a test says otherwise, about a minute each).
+belt, 72 segments, i = 1, 1600 rpm unless a test says otherwise, with the creep's friction
+regularisation CREEP_FRICTION_VELOCITY, about 1.5 minutes each).
 
 Each run holds the ratio until the load ramp has ended (auto: 0.02-0.16 s) and over the 10 ms
 equilibrium interval after it, then clamps the primary with F_eq (1 + step) (clamp_primary =
 "auto"); the shift rate is the summary's ratio_rate over the steady window (0.24-0.4 s) less the
 rate of the same run released at the equilibrium itself (step 0: what the reading of the
-equilibrium leaves, a drift of about 7e-5 1/s on rigid sheaves). The log imbalance is
+equilibrium leaves, a drift of 0.005-0.012 1/s). The log imbalance is
 ln(1 + step). The creep-mode tests need elastic sheaves (pulleys.sheave_deformation =
 "elastic", issue 14 items 1-2) and are skipped while the case lacks it; the rigid runs need
 nothing.
@@ -24,7 +25,13 @@ from pushbelt.simulation import run_case
 
 pytestmark = pytest.mark.slow
 
-BASE = ("solver.end_time=0.4", 'operating.primary_control="force"')
+# The creep's own radial sliding is 0.3-4 mm/s (d i/dt of 0.01-0.15 1/s), mostly below the
+# default friction regularisation v_eps = 3 mm/s, inside which the flank friction is a viscous
+# damper: creep-mode runs take v_eps = 0.75 mm/s, where the rates are within 5 % of 0.3 mm/s
+# (measured, see the comment above the creep tests; docs/shifting.md).
+CREEP_FRICTION_VELOCITY = 0.00075
+BASE = ("solver.end_time=0.4", 'operating.primary_control="force"',
+        f"contact.friction_velocity={CREEP_FRICTION_VELOCITY!r}")
 ELASTIC = 'pulleys.sheave_deformation="elastic"'
 # rigid sheaves: said explicitly where the case has the key (else they are the only kind)
 RIGID = ('pulleys.sheave_deformation="rigid"' if "pulleys.sheave_deformation" in all_keys()
@@ -73,22 +80,25 @@ def test_rigid_sheaves_more_primary_force_lowers_the_ratio_at_once():
         assert all(isinstance(s[k], float) for k in ("ratio_start", "ratio_end", "ratio_rate"))
 
 
-# Measured on the merged model (issue 14; elastic sheaves with the default compliance, Delta =
-# 0.64 mrad on the primary at 8 kN; friction with the end-of-step velocity, v_eps = 0.003 m/s;
-# the saddle crowns following the running circles: fixed at the start circles they had pinned
-# the belt radially and no force step shifted at all). At 1600 rpm the shift rate is -0.0249
-# 1/s at +10 % and -0.0929 at +30 %: per unit log imbalance -0.261 and -0.354 (36 % apart, 25 %
-# allowed), and 0.27 x the CMM law with the model's own D (-0.0908 1/s at +10 %; g(s) is our
-# reading). Rigid sheaves: -0.0128 1/s at +10 % (the rigid hold still drifts +0.010 1/s at the
-# release), 1.9 x slower than elastic.
-# Re-measured after issue 13's band substeps: the default (the band on the solver's step) gives
-# the figures above to the digit. With solver.band_integration = "substeps": -0.0271 1/s at
-# +10 % and -0.0901 at +30 %, 21 % apart per log imbalance (within the 25 %), and 0.30 x the
-# CMM law; the substeps move the +10 % rate by 9 %, so that pass is not a creep-law fix.
+# Measured (issue 14; elastic sheaves with the default compliance, Delta = 0.60 mrad on the
+# primary at 8 kN; the saddle crowns following the running circles: fixed at the start circles
+# they had pinned the belt radially and no force step shifted at all). With v_eps = 0.75 mm/s
+# (BASE): at 1600 rpm -0.0287 1/s at +10 %, -0.0865 at +30 %, +0.0282 at -10 %; per unit log
+# imbalance -0.301 / -0.330 / -0.268 (+30 % 10 % steeper than +10 %); per 1000 rpm at +10 %
+# -0.0139 / -0.0179 / -0.0169 1/s at 800 / 1600 / 3000 rpm (3000 against 800: +22 %, 25 %
+# allowed); 0.30 x the CMM law with the model's own D at +10 % (-0.0943 1/s; 0.22-0.36 x over
+# 800-3000 rpm and -10 to +30 %; g(s) is our reading). The model's creep is proportional to
+# the primary speed and to D (twice the tilt compliance, D 1.29 mrad: 1.9 x at v_eps = 3 mm/s)
+# and about inversely proportional to mu: at the rig's mu = 0.09 (30 N m, the same 0.4 x the
+# slip limit) -0.0408 1/s, 0.55 x the law, where the law has no mu (its D was fitted on a rig
+# with mu = 0.09). Rigid sheaves: -0.0081 1/s at +10 %, 3.5 x slower than elastic (the rigid
+# hold drifts +0.011 1/s at the release, so this is rough).
+# At the default v_eps = 3 mm/s the same runs gave -0.0249 at +10 % and -0.0929 at +30 % (36 %
+# steeper per log imbalance, outside the 25 %), 0.27 x the law, rigid 1.9 x slower: the
+# regularisation damps the slow creep. v_eps = 0.3 mm/s: -0.0272 / -0.0879 (18 % apart).
 NO_CREEP = pytest.mark.xfail(strict=False, reason=(
-    "measured: the creep is 0.27-0.30 x the CMM law at +10 % (i = 1, 1600 rpm) and 21-36 % "
-    "steeper per log imbalance at +30 % than at +10 % (the band on its substeps or on the "
-    "solver's step; see the comments above)"))
+    "measured: the creep is 0.30 x the CMM law at +10 % (i = 1, 1600 rpm; 0.22-0.36 x over "
+    "800-3000 rpm and -10 to +30 %; 0.55 x at the rig's mu = 0.09), see the comment above"))
 
 
 @needs_elastic
@@ -105,7 +115,6 @@ def test_shift_rate_is_proportional_to_the_primary_speed():
 
 
 @needs_elastic
-@NO_CREEP
 def test_shift_rate_is_linear_in_the_log_imbalance():
     """CMM: linear in ln(F_p/F_s) - ln(F_p/F_s)_eq; within 25 % between 10 and 30 %."""
     small = _shift_rate(0.1) / math.log(1.1)

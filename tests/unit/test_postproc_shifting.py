@@ -93,3 +93,12 @@ def test_ratio_time_figure_is_drawn(tmp_path):
     SH.plot_ratio_time(t, 1 - 0.01 * t, tmp_path / "r.png", window=(0.24, 0.4),
                        fit=(1 - 0.0024, 1 - 0.004), release_time=0.17)
     assert (tmp_path / "r.png").stat().st_size > 1000
+
+
+def test_the_shift_map_sets_the_rate_less_the_equilibrium_drift_beside_the_law():
+    """The point released at the equilibrium (imbalance 0) carries the drift the reading of
+    the equilibrium leaves; it is taken off every point of that speed, and only where present."""
+    x, y, corrected = SH.less_equilibrium_drift([(-0.1, 0.03), (0.0, 0.01), (0.1, -0.01)])
+    assert corrected and y == pytest.approx([0.02, 0.0, -0.02])
+    x, y, corrected = SH.less_equilibrium_drift([(0.1, -0.01), (0.3, -0.05)])
+    assert not corrected and y == pytest.approx([-0.01, -0.05])
