@@ -124,6 +124,29 @@ def run_warnings(meta: dict, power_balance_error, drift, window_samples: int) ->
     return out
 
 
+# a geometric ratio this far (relative) outside the variator's range counts as having left it:
+# above the ratio's own wander when held at an end of the range (about 5e-4 at i = 0.8)
+RATIO_RANGE_MARGIN = 5e-3
+
+
+def ratio_range_warnings(result: BeltResult, ratio_min: float, ratio_max: float) -> list[str]:
+    """A run whose geometric ratio left the variator's range [ratio_min, ratio_max] (a shift
+    under "force" or "hydraulic" control that ran on): the real sheaves stop at their ends of
+    travel, the model has no such stops, so what it gives beyond is the belt on the cones
+    continued, not a transmission. Empty while the ratio stays within RATIO_RANGE_MARGIN."""
+    ratio = result.series("ratio_geo")
+    ratio = ratio[np.isfinite(ratio)]
+    if ratio.size == 0:
+        return []
+    low, high = float(ratio.min()), float(ratio.max())
+    if low >= ratio_min * (1.0 - RATIO_RANGE_MARGIN) and high <= ratio_max * (
+            1.0 + RATIO_RANGE_MARGIN):
+        return []
+    return [f"the geometric ratio reached {low:.3g} to {high:.3g}, outside the variator's range "
+            f"[{ratio_min:g}, {ratio_max:g}] (variator.ratio_min / ratio_max): the model has no "
+            f"sheave end stops, so beyond the range the belt runs on the cones continued"]
+
+
 def chordal_action(pitch, radius) -> float:
     """1 - cos(p / 2R): the relative speed fluctuation of a chain of rigid links of pitch p
     running onto a circle of radius R (the polygon effect of chain drives), the forcing of the

@@ -157,7 +157,7 @@ def run_case(case, out_dir=None, progress=False, stop=None, log_interval=None,
     written, the checkpoint is removed (unless ``remove_checkpoint`` is false: a sweep removes
     it once the point is in its table); a stopped run keeps it for ``--resume``."""
     from hydraulics.result import fluctuation  # eq. 34's one home, for the summary
-    from multibody.result import summarize
+    from multibody.result import ratio_range_warnings, summarize
     from multibody.simulate import SimulationDiverged
 
     case = case.resolved()
@@ -198,6 +198,8 @@ def run_case(case, out_dir=None, progress=False, stop=None, log_interval=None,
     from pushbelt.losses import transmission_of  # losses outside the variator (issue 16)
 
     summary.update({k: _clean(v) for k, v in transmission_of(case, summary).items()})
+    summary["warnings"] = list(summary.get("warnings") or []) + ratio_range_warnings(
+        result, case.variator.ratio_min, case.variator.ratio_max)
     if out_dir is not None:
         write_results(out_dir, result, summary, case)
     if remove_checkpoint and result.status != "incomplete":  # results written: no resume

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from hydraulics.result import fluctuation
-from multibody.result import EXTRA_KEYS, SCALARS, BeltResult, fluctuations
+from multibody.result import (EXTRA_KEYS, SCALARS, BeltResult, fluctuations,
+                              ratio_range_warnings)
 
 
 def result_with(clamp_p, clamp_s, extra=None):
@@ -45,3 +46,17 @@ def test_without_the_statistic_or_a_window_the_fluctuation_keys_are_none():
     clamp[-1] = np.nan
     assert math.isnan(fluctuations(result_with(clamp, clamp), 0.0, 0.01,
                                    fluctuation)["clamp_primary_fluctuation"])
+
+
+def test_a_ratio_that_leaves_the_variator_range_is_a_warning():
+    """A shift that ran past the end of the ratio range (the model has no end stops) is not a
+    clean result; a ratio held at an end of the range with its small wander is."""
+    t = np.linspace(0.0, 1.0, 101)
+    res = result_with(np.full_like(t, 9e3), np.full_like(t, 8e3))
+    ratio = res.scalars[:, SCALARS.index("ratio_geo")]
+    ratio[:] = 0.8 + 4e-4 * np.sin(40 * t)       # held at i = 0.8, the range's end
+    assert ratio_range_warnings(res, 0.8, 2.6) == []
+    ratio[:] = np.linspace(2.0, 0.37, t.size)     # a DCV shift left at A (measured: 0.367)
+    ratio[-1] = np.nan                            # a diverged last sample is ignored
+    (line,) = ratio_range_warnings(res, 0.8, 2.6)
+    assert "0.386 to 2" in line and "variator.ratio_min" in line
