@@ -75,6 +75,31 @@ def segment_count_for(case) -> int:
     return min(max(case.belt.n_elements, smallest_segment_count(case)), case.physical_elements)
 
 
+# Creep-mode shifting needs the flank friction's regularisation below the creep's own radial
+# sliding, 0.3-4 mm/s (docs/shifting.md: measured at 0.003 m/s the +10 % rate is 13 % low and
+# 36 % steeper per log imbalance at +30 %; within 5 % below 1 mm/s). A "force" run on elastic
+# sheaves that creeps (|d i/dt| below CREEP_RATE_MAX, the creep range measured: 0.01-0.15 1/s)
+# with a coarser regularisation says so.
+CREEP_FRICTION_VELOCITY = 0.00075   # m/s, what creep studies take (the slow shifting tests)
+CREEP_FRICTION_VELOCITY_MAX = 1e-3  # m/s, above it a creeping "force" run warns
+CREEP_RATE_MAX = 0.2                # 1/s
+
+
+def creep_warnings(case, summary: dict) -> list[str]:
+    """One line when a creep-mode shift ran with too coarse a friction regularisation."""
+    rate, v_eps = summary.get("ratio_rate"), case.contact.friction_velocity
+    if (case.operating.primary_control != "force"
+            or case.pulleys.sheave_deformation != "elastic"
+            or v_eps <= CREEP_FRICTION_VELOCITY_MAX
+            or not isinstance(rate, (int, float)) or not math.isfinite(rate)
+            or abs(rate) >= CREEP_RATE_MAX):
+        return []
+    return [f"creep-mode shift (d i/dt = {rate:.3g} 1/s) at contact.friction_velocity = "
+            f"{v_eps:g} m/s: the creep slides the elements radially at about that speed, and "
+            f"the regularisation damps it (at 0.003 m/s the +10 % rate is 13 % low); set "
+            f"{CREEP_FRICTION_VELOCITY:g} m/s for creep studies (docs/shifting.md)"]
+
+
 def _clean(value):
     if isinstance(value, float) and not math.isfinite(value):
         return None
@@ -198,8 +223,10 @@ def run_case(case, out_dir=None, progress=False, stop=None, log_interval=None,
     from pushbelt.losses import transmission_of  # losses outside the variator (issue 16)
 
     summary.update({k: _clean(v) for k, v in transmission_of(case, summary).items()})
-    summary["warnings"] = list(summary.get("warnings") or []) + ratio_range_warnings(
-        result, case.variator.ratio_min, case.variator.ratio_max)
+    summary["warnings"] = (list(summary.get("warnings") or [])
+                           + ratio_range_warnings(result, case.variator.ratio_min,
+                                                  case.variator.ratio_max)
+                           + creep_warnings(case, summary))
     if out_dir is not None:
         write_results(out_dir, result, summary, case)
     if remove_checkpoint and result.status != "incomplete":  # results written: no resume

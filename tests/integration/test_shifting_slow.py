@@ -21,15 +21,14 @@ import math
 import pytest
 
 from pushbelt.case import CaseError, all_keys, load_case
-from pushbelt.simulation import run_case
+from pushbelt.simulation import CREEP_FRICTION_VELOCITY, run_case
 
 pytestmark = pytest.mark.slow
 
 # The creep's own radial sliding is 0.3-4 mm/s (d i/dt of 0.01-0.15 1/s), mostly below the
 # default friction regularisation v_eps = 3 mm/s, inside which the flank friction is a viscous
 # damper: creep-mode runs take v_eps = 0.75 mm/s, where the rates are within 5 % of 0.3 mm/s
-# (measured, see the comment above the creep tests; docs/shifting.md).
-CREEP_FRICTION_VELOCITY = 0.00075
+# (measured, see the comment above the creep tests; docs/shifting.md): CREEP_FRICTION_VELOCITY.
 BASE = ("solver.end_time=0.4", 'operating.primary_control="force"',
         f"contact.friction_velocity={CREEP_FRICTION_VELOCITY!r}")
 ELASTIC = 'pulleys.sheave_deformation="elastic"'

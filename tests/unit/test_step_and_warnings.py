@@ -255,3 +255,21 @@ def test_the_sweep_report_notes_the_points_that_warn(tmp_path):
     text = "\n".join(notes(sweep_context(sweep)))
     assert f"1 of {len(sweep.rows)} points are not clean results" in text
     assert "power balance error -5.10 %" in text
+
+
+def test_a_creeping_force_run_with_a_coarse_regularisation_says_so():
+    """'force' control on elastic sheaves whose ratio creeps warns at the default v_eps (the
+    regularisation damps the creep, docs/shifting.md), not at the creep studies' value, not on
+    rigid sheaves, not under 'ratio' control and not for a fast (slip-mode) shift."""
+    from pushbelt.simulation import CREEP_FRICTION_VELOCITY, creep_warnings
+
+    force = ['operating.primary_control="force"', 'pulleys.sheave_deformation="elastic"']
+    creeping = {"ratio_rate": -0.0249}
+    (line,) = creep_warnings(load_case(overrides=force), creeping)
+    assert "contact.friction_velocity = 0.003" in line and str(CREEP_FRICTION_VELOCITY) in line
+    fine = force + [f"contact.friction_velocity={CREEP_FRICTION_VELOCITY!r}"]
+    assert creep_warnings(load_case(overrides=fine), creeping) == []
+    assert creep_warnings(load_case(overrides=force[:1]), creeping) == []       # rigid
+    assert creep_warnings(load_case(overrides=force[1:]), creeping) == []       # "ratio"
+    assert creep_warnings(load_case(overrides=force), {"ratio_rate": -1.1}) == []  # a DCV shift
+    assert creep_warnings(load_case(overrides=force), {"ratio_rate": None}) == []
