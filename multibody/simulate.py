@@ -140,14 +140,21 @@ def band_substeps(solver, force_user_function: bool = False) -> bool:
             and solver.band_integration == BAND_SUBSTEPS)
 
 
+def explicit_run_limits(params, layout, inputs, force_user_function: bool = False
+                        ) -> tuple[float, float]:
+    """The :func:`step_limits` of a run of these inputs, the friction's as if it were
+    explicit: the band chain's as it is when the band nodes are the solver's,
+    MAX_BAND_SUBSTEPS times it when they take their own substeps."""
+    return step_limits(params, layout, sheave_modes(inputs),
+                       band_substeps(inputs.solver, force_user_function))
+
+
 def run_limits(params, layout, inputs, force_user_function: bool = False
                ) -> tuple[float, float]:
-    """The :func:`step_limits` that bind a run of these inputs: the band chain's as it is when
-    the band nodes are the solver's, MAX_BAND_SUBSTEPS times it when they take their own
-    substeps; the friction's only when it is explicit."""
-    explicit = step_limits(params, layout, sheave_modes(inputs),
-                           band_substeps(inputs.solver, force_user_function))
-    return usable_limits(explicit, implicit_friction(inputs.solver, force_user_function))
+    """The :func:`explicit_run_limits` that bind a run of these inputs: the friction's only
+    when it is explicit."""
+    return usable_limits(explicit_run_limits(params, layout, inputs, force_user_function),
+                         implicit_friction(inputs.solver, force_user_function))
 
 
 def band_substep(h: float, params, layout) -> float:
@@ -471,7 +478,7 @@ class _BeltRun:
         params, layout, par, drive0 = prepare(inputs)
         self.once_per_step = implicit_friction(inputs.solver, force_user_function)
         self.substeps = band_substeps(inputs.solver, force_user_function)
-        explicit_limits = step_limits(params, layout, sheave_modes(inputs), self.substeps)
+        explicit_limits = explicit_run_limits(params, layout, inputs, force_user_function)
         limits = usable_limits(explicit_limits, self.once_per_step)
         h = step_size_of(inputs.solver, limits)  # "auto": from the model's estimate
         _warn_above_stable_step(h, limits)
@@ -512,7 +519,7 @@ class _BeltRun:
         self.solver_index = np.arange(self.q0.size)  # the solver's coordinates in the kernel's
         self.band_part = slice(3 * n, 3 * n + 2 * nb)  # the band nodes' in the kernel's
         if self.substeps:
-            ib, ip = 3 * n, 3 * n + 2 * nb
+            ib, ip = self.band_part.start, self.band_part.stop
             self.solver_index = np.r_[0:ib, ip:self.q0.size]
             masses = np.concatenate([masses[:ib], np.full(2 * nb, params.band_node_mass),
                                      masses[ib:]])

@@ -292,7 +292,8 @@ class SolverSection(Section):
         "friction is explicit (multi-stage schemes), 0.5 for the friction regularisation "
         "(48 kN: power balance -4.3 % at 0.8, -0.05 % at 0.6), the smaller, rounded down to "
         "whole steps per sample_period (5.95e-7 s for the default case, 1.19e-6 s with the "
-        "band on its substeps); a number overrides it (the band's substeps then follow it)", "s", 1e-10, 1e-2, auto=True)
+        "band on its substeps); a number overrides it (the band's substeps then follow it)",
+        "s", 1e-10, 1e-2, auto=True)
     sample_period: float = param(1e-4, "chosen", "s", 1e-9, 10.0)
     steady_window: float = param(
         AUTO, "auto: the last 0.4 x solver.end_time (after a ramp ending later: 2/3 of the time "
