@@ -89,6 +89,18 @@ REDUCED_TRACTION_LIMIT = 0.5
 # at 0.350 rad (85 at i = 2.6: slip +18 %; +17 % at 0.2 x, where the 0.2-point floor still
 # admits it: the relative excess does not fall with the load); refused before the run too
 REDUCED_PITCH_ANGLE_LIMIT = 0.313
+# ... and on elastic sheaves (pulleys.sheave_deformation = "elastic"), at any load: a reduced
+# belt's held thrust ratio (the creep equilibrium the ratio controller finds) and its band
+# tension scatter about the full belt's with N, not converging. Measured at 0.4 x (8 kN,
+# 1600 rpm, 0.75 s runs, window 0.3-0.75 s) against the 156-element belt, thrust ratio:
+#   i = 0.8: 72 / 100 / 120 segments -6.7 / -17.9 / -11.2 % (band tension -3 / -7 / -4 %)
+#   i = 0.9: 72 / 100 / 120 segments -2.6 / -10.7 / -8.3 %
+#   i = 1:   72 / 100 segments +4.4 / -6.1 %;  i = 2: 80 segments +3.7 %
+# (5 % allowed; slip, secondary torque and efficiency within everywhere); on rigid sheaves at
+# i = 0.8: 72 / 100 -3.2 / -4.7 %. So every elastic run of a reduced belt says so in its
+# summary, and below this ratio, where the smallest belt is outside too, a case is refused one
+# (multibody.segment_limits); docs/sheaves.md
+ELASTIC_REDUCED_RATIO_MIN = 0.9
 
 
 def slip_drift(result: BeltResult, mask) -> float:
@@ -154,11 +166,14 @@ def chordal_action(pitch, radius) -> float:
     return 1.0 - math.cos(0.5 * pitch / radius)
 
 
-def reduction_warnings(meta: dict, traction_primary, traction_secondary) -> list[str]:
+def reduction_warnings(meta: dict, traction_primary, traction_secondary,
+                       ratio=None) -> list[str]:
     """A reduced belt loaded beyond REDUCED_TRACTION_LIMIT of mu on either pulley (traction
     coefficient T cos(alpha) / (2 F R), eq. 22), or whose segments are coarse for the smaller
     running radius (pitch angle above REDUCED_PITCH_ANGLE_LIMIT): its slip there is not the
-    full belt's."""
+    full belt's. On elastic sheaves every reduced belt: its held thrust ratio and band tension
+    are not the full belt's in general (the window-mean geometric ``ratio`` below
+    ELASTIC_REDUCED_RATIO_MIN named: there the smallest belt is outside too)."""
     n, physical, mu = meta.get("n_elements"), meta.get("physical_elements"), meta.get("friction")
     if not (n and physical and mu) or n >= physical:
         return []
@@ -182,6 +197,16 @@ def reduction_warnings(meta: dict, traction_primary, traction_secondary) -> list
                    f"full belt (the smallest allowed belt by 24 % at 0.6 x, 34-47 % at 0.8 x: its "
                    f"segments' sliding dither); run belt.n_elements = {physical} for slip near "
                    f"the limit")
+    if (meta.get("par") or {}).get("sheave_elastic", 0.0) > 0.5:
+        low = ratio is not None and ratio < ELASTIC_REDUCED_RATIO_MIN
+        where = (f"at i = {ratio:.3f}, below {ELASTIC_REDUCED_RATIO_MIN:g}, every reduced belt "
+                 f"measured is outside (at 0.8: 72 / 100 / 120 segments -6.7 / -17.9 / -11.2 %)"
+                 if low else "72 segments within at i = 0.9-2, 100 / 120 outside at i = 0.8-1")
+        out.append(f"reduced belt ({n} segments for {physical} elements) on elastic sheaves: "
+                   f"its held thrust ratio and band tension scatter about the full belt's with "
+                   f"the segment count (thrust ratio -18 to +4 % at 0.4 x; {where}; "
+                   f"docs/sheaves.md); run belt.n_elements = {physical} for the thrust ratio, "
+                   f"the band tension and shift rates")
     return out
 
 
@@ -252,7 +277,7 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
     out["warnings"] = run_warnings(meta, out["power_balance_error"], slip_drift(result, m),
                                    int(m.sum()))
     out["warnings"] += reduction_warnings(meta, out["traction_primary"],
-                                          out["traction_secondary"])
+                                          out["traction_secondary"], out["ratio_geometric"])
     out.update(fluctuations(result, w_start, w_end, fluctuation))
     out.update(shift_keys(result, m, out["thrust_ratio"]))
     out.update(spiral_running(result, m))

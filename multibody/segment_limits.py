@@ -16,20 +16,26 @@ secondary torque 1 %, thrust ratio 5 %, strand tensions 5 %), measured against t
                                 the physical count               at 0.8 x (i = 1): slip +47 /
                                                                   +31 / +22 / +9 %; 140 at
                                                                   i = 0.8: thrust ratio -5.3 %
+  elastic sheaves below i = 0.9 the physical count               i = 0.8, 0.4 x: 72 / 100 /
+                                                                  120 segments thrust ratio
+                                                                  -6.7 / -17.9 / -11.2 %
 
-The first two are what the model can run at all. The last two (the "validated range") say
+The first two are what the model can run at all. The last three (the "validated range") say
 where a reduced belt stops telling the full belt's story: belt.reduced_belt_limits = "refuse"
 (the default) refuses below them with exit 2 naming the smallest N; "warn" runs the belt and
 its summary's warnings say so (multibody.result.reduction_warnings, from the run's own
 traction). The load is the case's: load torque over the secondary's slip-limit torque
-2 mu F_s R_s / cos(alpha) (eq. 22) at the clamping the run starts with.
+2 mu F_s R_s / cos(alpha) (eq. 22) at the clamping the run starts with; the ratio is
+operating.ratio. On elastic sheaves every reduced belt's summary carries a warning, since its
+held thrust ratio scatters with N at every ratio measured (multibody.result).
 """
 from __future__ import annotations
 
 import math
 
 from multibody.parameters import BeltInputError
-from multibody.result import REDUCED_PITCH_ANGLE_LIMIT, REDUCED_TRACTION_LIMIT
+from multibody.result import (ELASTIC_REDUCED_RATIO_MIN, REDUCED_PITCH_ANGLE_LIMIT,
+                              REDUCED_TRACTION_LIMIT)
 
 MIN_SEGMENTS_PER_WRAP = 8
 # A segment may stand for at most this many physical elements (r = L / (t N)): the efficiency at
@@ -108,6 +114,13 @@ def _validated_limits(inputs) -> list[tuple[int, str]]:
                             f"full belt's story (at 0.8 x, i = 1: 72 / 100 / 120 / 140 segments "
                             f"slip +47 / +31 / +22 / +9 %; 140 at i = 0.8: thrust ratio -5.3 %; "
                             f"the segments' sliding dither, docs/reduction.md)"))
+    ratio = inputs.control.ratio
+    if inputs.pulleys.sheave_deformation == "elastic" and ratio < ELASTIC_REDUCED_RATIO_MIN:
+        out.append((n_phys, f"operating.ratio = {ratio:g} on elastic sheaves "
+                            f"(pulleys.sheave_deformation): below i = "
+                            f"{ELASTIC_REDUCED_RATIO_MIN:g} every reduced belt measured leaves "
+                            f"the full belt's held thrust ratio (at i = 0.8, 0.4 x: 72 / 100 / "
+                            f"120 segments -6.7 / -17.9 / -11.2 %; docs/sheaves.md)"))
     return out
 
 

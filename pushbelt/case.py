@@ -66,7 +66,8 @@ class BeltSection(Section):
     reduced_belt_limits: str = param(
         "refuse", "DESIGN: a reduced belt (n_elements below the physical count) outside the "
         "range measured within the full belt's tolerances (loaded above 0.5 x its slip limit, "
-        "or a segment spanning more than 0.313 rad of the smaller running radius) is refused "
+        "a segment spanning more than 0.313 rad of the smaller running radius, or elastic "
+        "sheaves below i = 0.9, where its held thrust ratio is 7-18 % off) is refused "
         "with exit 2 naming the smallest count (\"refuse\"), or runs with a warning in its "
         "summary (\"warn\": benchmarks, overload studies); at 0.8 x 72 segments slip 47 % more "
         "than the full belt (docs/reduction.md)", choices=("refuse", "warn"))

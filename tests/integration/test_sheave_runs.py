@@ -57,7 +57,10 @@ def test_spiral_running_excursion_in_range_and_growing_with_clamping():
     exc = {}
     for fs in (8000, 12000, 20000):
         _, _, s = _run(["solver.end_time=0.3", f"operating.clamp_secondary={fs}", ELASTIC])
-        assert s["status"] == "complete" and not s["warnings"], s["warnings"]
+        # a reduced belt on elastic sheaves says so (multibody.result.reduction_warnings)
+        others = [w for w in s["warnings"] if "on elastic sheaves" not in w]
+        assert s["status"] == "complete" and not others, s["warnings"]
+        assert len(s["warnings"]) == 1
         assert abs(s["power_balance_error"]) < 5e-3
         exc[fs] = (s["radius_excursion_primary"], s["radius_excursion_secondary"])
         for value in exc[fs]:

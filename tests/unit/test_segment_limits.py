@@ -103,3 +103,21 @@ def test_the_reduction_tool_measures_outside_the_validated_range():
     base = at_fraction(0.8).with_overrides(MEASURING)
     assert default_counts(base) == [72, 144, 156]
     assert default_counts(at_fraction(0.8)) == [156]  # without it only the full belt is left
+
+
+def test_elastic_sheaves_below_i_0p9_refuse_a_reduced_belt_at_any_load():
+    """On elastic sheaves below i = 0.9 every reduced belt measured leaves the full belt's held
+    thrust ratio (i = 0.8, 0.4 x: 72 / 100 / 120 segments -6.7 / -17.9 / -11.2 %): the physical
+    count is named even at part load; at i = 0.9 (72: -2.6 %), 1 and 2, and on rigid sheaves,
+    the 72- / 80-segment belts run; "warn" lifts the rule."""
+    elastic = 'pulleys.sheave_deformation="elastic"'
+    low = at_fraction(0.2, "operating.ratio=0.85", elastic)
+    message = refusal(low)
+    assert "elastic sheaves" in message and named_count(message) == low.physical_elements
+    assert smallest_segment_count(low) == low.physical_elements
+    check_segment_count(low.with_overrides({"belt.n_elements": low.physical_elements}))
+    check_segment_count(low.with_overrides({"belt.reduced_belt_limits": "warn"}))
+    check_segment_count(at_fraction(0.2, "operating.ratio=0.8"))  # rigid
+    for ratio, n in ((0.9, 72), (1.0, 72), (2.0, 80)):
+        check_segment_count(at_fraction(0.4, f"operating.ratio={ratio}", f"belt.n_elements={n}",
+                                        elastic))

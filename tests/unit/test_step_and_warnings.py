@@ -140,6 +140,26 @@ def test_a_reduced_belt_near_its_slip_limit_is_flagged_the_full_belt_not():
     assert reduction_warnings(meta, None, math.nan) == []
 
 
+def test_every_reduced_belt_on_elastic_sheaves_is_flagged_the_rigid_and_full_not():
+    """On elastic sheaves a reduced belt's held thrust ratio scatters about the full belt's with
+    N (0.4 x: -18 to +4 % over 72-120 segments and i = 0.8-2): every such run says so, at any
+    load, and one whose window ratio is below 0.9 (where the 72-segment belt is outside too)
+    names that; rigid sheaves and the full belt never."""
+    from multibody.result import ELASTIC_REDUCED_RATIO_MIN
+
+    assert ELASTIC_REDUCED_RATIO_MIN == 0.9
+    elastic = {"n_elements": 72, "physical_elements": 156, "friction": 0.15,
+               "par": {"sheave_elastic": 1.0}}
+    (line,) = reduction_warnings(elastic, 0.02, 0.02, 0.812)  # the DCV shift's end
+    assert "on elastic sheaves" in line and "at i = 0.812, below 0.9" in line
+    assert "belt.n_elements = 156" in line
+    for ratio in (1.0, 2.0, None):
+        (line,) = reduction_warnings(elastic, 0.02, 0.02, ratio)
+        assert "on elastic sheaves" in line and "below 0.9" not in line
+    assert reduction_warnings({**elastic, "par": {"sheave_elastic": 0.0}}, 0.02, 0.02, 0.8) == []
+    assert reduction_warnings({**elastic, "n_elements": 156}, 0.02, 0.02, 0.8) == []
+    assert len(reduction_warnings(elastic, 0.05, -0.12, 1.0)) == 2  # and the load's own
+
 
 def test_a_reduced_belt_coarse_for_the_small_pulley_is_flagged_at_any_load():
     """A segment spanning more than 0.313 rad of the smaller running radius (measured at
