@@ -73,6 +73,12 @@ class PulleyInputs:
     opening_compliance: tuple = (0.0, 0.0)  # (primary, secondary) per N m of F R [rad/(N m)]
     deformation_damping: float = 0.05     # modal damping ratio of the deformation modes
     sheave_rim_radius: float = 0.085      # thin-disc radius of the modal inertia [m]
+    # end stops of the moveable sheaves at the variator's ratio range: (ratio_min, ratio_max)
+    # and the analytic primary running radius at each (eq. 1-5), or () for no stops
+    end_stop_ratios: tuple = ()
+    end_stop_r_primary: tuple = ()
+    end_stop_stiffness: float = 0.0       # [N/m]
+    end_stop_damping_ratio: float = 0.0   # of critical with the sheave mass
 
 
 @dataclass(frozen=True)

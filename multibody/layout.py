@@ -194,11 +194,11 @@ def initial_tension(clamp_secondary, wrap_secondary, alpha, mass_per_length, spe
     return 2.0 * clamp_secondary * math.tan(alpha) / wrap_secondary + mass_per_length * speed ** 2
 
 
-def build_layout(params, center_distance, r_primary, ratio, omega_primary, clamp_secondary,
-                 total_clearance) -> BeltLayout:
-    """Place the belt at a ratio (ratio = R_eff,s / R_eff,p = omega_p / omega_s at no slip);
+def closing_path(params, center_distance, r_primary, ratio, total_clearance):
+    """The loop path on which this belt's segments close at a ratio (ratio = R_eff,s / R_eff,p
+    = omega_p / omega_s at no slip), with the primary's effective radius and the junction gaps:
     r_primary is the analytic running radius at that ratio (eq. 1-5), the start of the search
-    for the effective radius that closes the chain."""
+    for the effective radius that closes the chain. Returns (path, reff_p, gaps)."""
     n, length = params.n_segments, params.segment_length
     reff0 = float(r_primary)
 
@@ -225,7 +225,15 @@ def build_layout(params, center_distance, r_primary, ratio, omega_primary, clamp
         if np.array_equal(new_gaps > 0, gaps > 0):
             break
         gaps = new_gaps
-    path = path_for(reff_p)
+    return path_for(reff_p), reff_p, gaps
+
+
+def build_layout(params, center_distance, r_primary, ratio, omega_primary, clamp_secondary,
+                 total_clearance) -> BeltLayout:
+    """Place the belt at a ratio on its :func:`closing_path` (r_primary: the analytic running
+    radius there, eq. 1-5)."""
+    n, length = params.n_segments, params.segment_length
+    path, reff_p, gaps = closing_path(params, center_distance, r_primary, ratio, total_clearance)
     s, _ = place_segments(path, n, length, gaps, params.face_height)
     pos, tan = path.point(s)
     theta = np.unwrap(np.arctan2(tan[:, 1], tan[:, 0]))

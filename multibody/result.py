@@ -144,8 +144,9 @@ RATIO_RANGE_MARGIN = 5e-3
 def ratio_range_warnings(result: BeltResult, ratio_min: float, ratio_max: float) -> list[str]:
     """A run whose geometric ratio left the variator's range [ratio_min, ratio_max] (a shift
     under "force" or "hydraulic" control that ran on): the real sheaves stop at their ends of
-    travel, the model has no such stops, so what it gives beyond is the belt on the cones
-    continued, not a transmission. Empty while the ratio stays within RATIO_RANGE_MARGIN."""
+    travel; without the model's stops (pulleys.end_stops = "none", the default) what it gives
+    beyond is the belt on the cones continued, not a transmission. Empty while the ratio stays
+    within RATIO_RANGE_MARGIN (with the stops it stays there: at 94 kN a stop gives 0.09 mm)."""
     ratio = result.series("ratio_geo")
     ratio = ratio[np.isfinite(ratio)]
     if ratio.size == 0:
@@ -155,8 +156,32 @@ def ratio_range_warnings(result: BeltResult, ratio_min: float, ratio_max: float)
             1.0 + RATIO_RANGE_MARGIN):
         return []
     return [f"the geometric ratio reached {low:.3g} to {high:.3g}, outside the variator's range "
-            f"[{ratio_min:g}, {ratio_max:g}] (variator.ratio_min / ratio_max): the model has no "
-            f"sheave end stops, so beyond the range the belt runs on the cones continued"]
+            f"[{ratio_min:g}, {ratio_max:g}] (variator.ratio_min / ratio_max): without sheave "
+            f"end stops (pulleys.end_stops = \"none\") the belt runs on the cones continued "
+            f"beyond the range"]
+
+
+def end_stop_warnings(result: BeltResult, mask) -> list[str]:
+    """A run whose moveable sheaves pressed an end stop (pulleys.end_stops, kernel.drive.
+    end_stops) during the window: the share of the window samples each pressed one and the
+    mean stop force k d there. The clamping force the summary reports is then partly the
+    stop's, not the belt's: the thrust ratio is not the belt's equilibrium one."""
+    par = result.meta.get("par") or {}
+    k = par.get("stop_k", 0.0)
+    if k <= 0.0 or not mask.any():
+        return []
+    out = []
+    for side, name in (("p", "primary"), ("s", "secondary")):
+        x = result.series(f"x_{side}")[mask]
+        lo, hi = par[f"stop_{side}_lo"], par[f"stop_{side}_hi"]
+        for bound, which, overlap in ((hi, "closed", x - hi), (lo, "open", lo - x)):
+            pressed = overlap > 0.0
+            if pressed.any():
+                out.append(f"the {name} sheave pressed its {which} end stop (travel "
+                           f"{1e3 * bound:.2f} mm) in {100.0 * pressed.mean():.0f} % of the "
+                           f"window, with {k * overlap[pressed].mean():.0f} N on average: the "
+                           f"clamping force there is partly the stop's, not the belt's")
+    return out
 
 
 def chordal_action(pitch, radius) -> float:
@@ -278,6 +303,7 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
                                    int(m.sum()))
     out["warnings"] += reduction_warnings(meta, out["traction_primary"],
                                           out["traction_secondary"], out["ratio_geometric"])
+    out["warnings"] += end_stop_warnings(result, m)
     out.update(fluctuations(result, w_start, w_end, fluctuation))
     out.update(shift_keys(result, m, out["thrust_ratio"]))
     out.update(spiral_running(result, m))

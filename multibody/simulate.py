@@ -25,7 +25,7 @@ import numpy as np
 
 from multibody import kernel as K
 from multibody.clamping import couple
-from multibody.layout import build_layout, effective_radius
+from multibody.layout import build_layout, closing_path, effective_radius
 from multibody.parameters import BeltInputError, belt_parameters
 from multibody.result import IX, SCALARS, SHEAVE_SERIES, BeltResult
 from multibody.segment_limits import (  # noqa: F401  (the model's limits, named here too)
@@ -92,12 +92,14 @@ def band_step_limit(params, layout) -> float:
     return 2.0 / math.sqrt((4.0 * k_band + params.saddle_stiffness) / params.band_node_mass)
 
 
-def step_limits(params, layout, sheave=None, substeps: bool = False) -> tuple[float, float]:
+def step_limits(params, layout, sheave=None, substeps: bool = False,
+                stop=None) -> tuple[float, float]:
     """The two parts of the explicit step limit: 2 / omega_max for the stiffest modes (band
     chain on its saddle, :func:`band_step_limit`, MAX_BAND_SUBSTEPS times it when the band
     takes its own substeps; face contacts; wedge; with elastic sheaves their deformation modes,
     ``sheave`` = (largest modal stiffness [N m/rad], modal inertia [kg m^2]) from
-    :func:`sheave_modes`), and 2 m / c for the friction regularisation (a damper of rate
+    :func:`sheave_modes`; with end stops ``stop`` = (stiffness [N/m], sheave mass [kg])), and
+    2 m / c for the friction regularisation (a damper of rate
     c / m = mu N / (v_eps m))."""
     m_b, m_s = params.band_node_mass, params.segment_mass
     k_rad = 2.0 * params.wedge_stiffness * math.sin(params.half_wedge_angle) ** 2
@@ -105,6 +107,8 @@ def step_limits(params, layout, sheave=None, substeps: bool = False) -> tuple[fl
               math.sqrt(4.0 * k_rad / m_s)]
     band = band_step_limit(params, layout)
     omegas.append(2.0 / (band * MAX_BAND_SUBSTEPS if substeps else band))
+    if stop is not None:  # an end stop pressed by its sheave: k / m_sheave
+        omegas.append(math.sqrt(stop[0] / stop[1]))
     if sheave is not None and sheave[0] > 0.0:
         # a deformation coordinate on its own spring and on every flank point of the belt
         # (an upper bound: all 2 n points at the full lever), dD/dc = R_g / (sin a cos a)
@@ -145,8 +149,10 @@ def explicit_run_limits(params, layout, inputs, force_user_function: bool = Fals
     """The :func:`step_limits` of a run of these inputs, the friction's as if it were
     explicit: the band chain's as it is when the band nodes are the solver's,
     MAX_BAND_SUBSTEPS times it when they take their own substeps."""
+    pul = inputs.pulleys
+    stop = (pul.end_stop_stiffness, pul.sheave_mass) if pul.end_stop_ratios else None
     return step_limits(params, layout, sheave_modes(inputs),
-                       band_substeps(inputs.solver, force_user_function))
+                       band_substeps(inputs.solver, force_user_function), stop)
 
 
 def run_limits(params, layout, inputs, force_user_function: bool = False
@@ -392,7 +398,40 @@ def _kernel_parameters(inputs, params, layout, delta0) -> np.ndarray:
         sheave_damping=pul.sheave_damping, max_penetration=max(20.0 * max(delta0), 2e-4),
         max_band_strain=0.01, max_speed=20.0 * layout.belt_speed + 50.0,
         seg_mass=params.segment_mass, seg_inertia=params.segment_inertia, band_node_mass=m_b,
-        friction_step=0.0, **_sheave_parameters(inputs))
+        friction_step=0.0, **_sheave_parameters(inputs),
+        **_end_stop_parameters(inputs, params, layout))
+
+
+def end_stop_travels(inputs, params, layout) -> tuple[float, float, float, float]:
+    """The sheave travels [m] at the end stops (pulleys.end_stops): (primary open, primary
+    closed, secondary open, secondary closed), each the travel that puts this belt's closing
+    path (multibody.layout.closing_path) at the ratio of that end, from the start at x = 0:
+    x = 2 tan(alpha) (R_run(end) - R_run(start)) (the groove law, kernel.wedge.groove). The
+    primary closes (grows) towards ratio_min, the secondary towards ratio_max."""
+    pul = inputs.pulleys
+    two_ta = 2.0 * math.tan(pul.half_wedge_angle)
+    radii = []
+    for ratio, r_primary in zip(pul.end_stop_ratios, pul.end_stop_r_primary):
+        path, _, _ = closing_path(params, pul.center_distance, r_primary, ratio,
+                                  inputs.segments.total_clearance)
+        radii.append((path.r_primary, path.r_secondary))
+    (rp_min, rs_min), (rp_max, rs_max) = radii  # at ratio_min, at ratio_max
+    rp0, rs0 = layout.r_running
+    return (two_ta * (rp_max - rp0), two_ta * (rp_min - rp0),
+            two_ta * (rs_min - rs0), two_ta * (rs_max - rs0))
+
+
+def _end_stop_parameters(inputs, params, layout) -> dict:
+    """The kernel's end-stop slots (kernel.drive.end_stops): stiffness, damping
+    2 zeta sqrt(k m_sheave) and the four travels; nothing without stops."""
+    pul = inputs.pulleys
+    if not pul.end_stop_ratios:
+        return {}
+    p_lo, p_hi, s_lo, s_hi = end_stop_travels(inputs, params, layout)
+    k = pul.end_stop_stiffness
+    c = 2.0 * pul.end_stop_damping_ratio * math.sqrt(k * pul.sheave_mass)
+    return {"stop_k": k, "stop_c": c, "stop_p_lo": p_lo, "stop_p_hi": p_hi,
+            "stop_s_lo": s_lo, "stop_s_hi": s_hi}
 
 
 def _release_parameters(ctrl) -> dict:

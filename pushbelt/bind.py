@@ -65,7 +65,7 @@ def belt_inputs(case):
             tilt_compliance=(p.primary_tilt_compliance, p.secondary_tilt_compliance),
             opening_compliance=(p.primary_opening_compliance, p.secondary_opening_compliance),
             deformation_damping=p.sheave_deformation_damping,
-            sheave_rim_radius=v.sheave_rim_radius),
+            sheave_rim_radius=v.sheave_rim_radius, **_end_stops(case)),
         drive=mi.DriveInputs(
             motor=o.drive == "motor", input_speed=o.input_speed, motor_inertia=p.motor_inertia,
             motor_speed_slope=p.motor_speed_slope, load_inertia=p.load_inertia,
@@ -142,6 +142,20 @@ def clamping_provider(case, inputs=None):
 
 
 # --- the analytic operating point (variator) -------------------------------------------------
+def _end_stops(case) -> dict:
+    """The moveable sheaves' end stops (pulleys.end_stops): at the variator's ratio range, with
+    the analytic primary running radius at each end (eq. 1-5); none under "none"."""
+    p, v = case.pulleys, case.variator
+    if p.end_stops != "ratio_range":
+        return {}
+    ratios = (v.ratio_min, v.ratio_max)
+    g = geometry_of(case, list(ratios))
+    return {"end_stop_ratios": ratios,
+            "end_stop_r_primary": tuple(float(r) for r in g.r_primary),
+            "end_stop_stiffness": p.end_stop_stiffness,
+            "end_stop_damping_ratio": p.end_stop_damping_ratio}
+
+
 def geometry_of(case, ratio):
     """variator.geometry.BeltGeometry of the case's pulleys at one ratio or an array of them."""
     from variator.geometry import geometry

@@ -225,6 +225,22 @@ class PulleysSection(Section):
         "rad/(N m)", 0.0, 1e-5)
     secondary_opening_compliance: float = param(
         0.0, "as pulleys.primary_opening_compliance", "rad/(N m)", 0.0, 1e-5)
+    end_stops: str = param(
+        "none", "'ratio_range': each moveable sheave stops at its travel for variator.ratio_min "
+        "and ratio_max (the variator's range is where its mechanical stops sit: a shift that "
+        "reaches one halts there, the stop taking what the clamping has beyond the belt's "
+        "equilibrium); 'none' (the default, every earlier result as it was): the belt may run "
+        "past the range, the sheave rim the only limit (left at A the rig's DCV shifts an "
+        "elastic belt on to i = 0.37)", choices=("none", "ratio_range"))
+    end_stop_stiffness: float = param(
+        1e9, "chosen: a steel stop on the sheave hub, stiff against the clamping (94 kN, the "
+        "rig's line pressure on the primary, presses it 0.09 mm, 0.23 mm of running radius) "
+        "and its mode with the sheave mass (4 kHz) far from the explicit step (it is in the "
+        "stable-step estimate)", "N/m", 1e6, 1e11)
+    end_stop_damping_ratio: float = param(
+        0.5, "chosen: the stop's damping as a ratio of critical with the sheave mass, so a "
+        "sheave that reaches it settles in a few periods (0.2 ms) without rebound", "",
+        0.0, 2.0)
     sheave_deformation_damping: float = param(
         0.05, "chosen: modal damping ratio of the sheave deformation modes (bolted steel "
         "structure, a few per cent of critical); modal inertia of both sheaves as thin discs "

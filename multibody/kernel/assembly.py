@@ -15,8 +15,8 @@ from multibody.kernel.band import (band_links, crown_forces, frames_and_crowns, 
                                   saddle_law_of)
 from multibody.kernel.bookkeeping import (advance_integrals, latch_status, store_outputs,
                                           watchdog)
-from multibody.kernel.drive import (primary_drive, ratio_controller, secondary_load,
-                                    sheave_clamping)
+from multibody.kernel.drive import (end_stops, primary_drive, ratio_controller,
+                                    secondary_load, sheave_clamping)
 from multibody.kernel.faces import face_forces
 from multibody.kernel.penalty import RAMP_PEN
 from multibody.kernel.sheave import sheave_elasticity
@@ -133,6 +133,8 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
     ratio_geo, clamp_p_des = ratio_controller(t, q[i_xp], seg_len, rrun_p, rrun_s, ta, par, acc)
     p_diss, clamp_p, clamp_s, p_clamp = sheave_clamping(f, par, i_xp, i_xs, qd[i_xp], qd[i_xs],
                                                         clamp_p_des, p_diss)
+    potential, p_diss, _, _ = end_stops(f, par, i_xp, i_xs, q[i_xp], q[i_xs], qd[i_xp], qd[i_xs],
+                                        potential, p_diss)
     p_clamp += p_crown  # the groove motion's work on the crowns, booked with the sheaves' work
 
     # watchdog and bookkeeping

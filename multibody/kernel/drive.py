@@ -22,7 +22,9 @@ from multibody.kernel.slots import (A_CLAMP_P_DES, A_CTRL_INT, A_T_LAST, D_THETA
                                     P_DELTA0_P, P_DRIVE_MOTOR, P_LOAD_TORQUE, P_MOTOR_SLOPE,
                                     P_OMEGA_SET, P_RAMP_DURATION, P_RAMP_START, P_RATIO_TARGET,
                                     P_RG0_P, P_SERVO_D, P_SERVO_K, P_SHAFT_D_P, P_SHAFT_D_S,
-                                    P_SHAFT_K_P, P_SHAFT_K_S, P_SHEAVE_DAMPING, P_THETA_P0)
+                                    P_SHAFT_K_P, P_SHAFT_K_S, P_SHEAVE_DAMPING, P_STOP_C,
+                                    P_STOP_K, P_STOP_P_HI, P_STOP_P_LO, P_STOP_S_HI, P_STOP_S_LO,
+                                    P_THETA_P0)
 
 
 @numba.njit(cache=True, inline="always")
@@ -134,3 +136,34 @@ def sheave_clamping(f, par, i_xp, i_xs, xd_p, xd_s, clamp_p_des, p_diss):
     f[i_xs] += clamp_s - par[P_SHEAVE_DAMPING] * xd_s
     p_diss += par[P_SHEAVE_DAMPING] * (xd_p * xd_p + xd_s * xd_s)
     return p_diss, clamp_p, clamp_s, clamp_p * xd_p + clamp_s * xd_s
+
+
+@numba.njit(cache=True, inline="always")
+def _stop_law(x, xd, lo, hi, k, c):
+    """One sheave's stops: a linear spring-damper while its travel x is beyond [lo, hi]
+    (Kelvin-Voigt penalty, force -k d - c x' on the overlap d), nothing inside. Returns the
+    force, the stored energy 1/2 k d^2 and the dissipated power c x'^2."""
+    if x > hi:
+        d = x - hi
+    elif x < lo:
+        d = x - lo
+    else:
+        return 0.0, 0.0, 0.0
+    return -k * d - c * xd, 0.5 * k * d * d, c * xd * xd
+
+
+@numba.njit(cache=True, inline="always")
+def end_stops(f, par, i_xp, i_xs, x_p, x_s, xd_p, xd_s, potential, p_diss):
+    """The moveable sheaves' mechanical end stops at the travel of the variator's ratio range
+    (P_STOP_*; none while P_STOP_K is 0): a shift that reaches i_min or i_max halts there, the
+    stop carrying what the clamping force has beyond the belt's. Returns the potential, the
+    dissipation and the force on each sheave (0 inside its range)."""
+    k = par[P_STOP_K]
+    if k <= 0.0:
+        return potential, p_diss, 0.0, 0.0
+    c = par[P_STOP_C]
+    fp, ep, dp = _stop_law(x_p, xd_p, par[P_STOP_P_LO], par[P_STOP_P_HI], k, c)
+    fs, es, ds = _stop_law(x_s, xd_s, par[P_STOP_S_LO], par[P_STOP_S_HI], k, c)
+    f[i_xp] += fp
+    f[i_xs] += fs
+    return potential + ep + es, p_diss + dp + ds, fp, fs

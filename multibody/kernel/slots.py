@@ -86,6 +86,12 @@ P_C_TILT_P = 63          # primary sheave-tilt modal damping [N m s/rad]
 P_C_TILT_S = 64          # secondary sheave-tilt modal damping [N m s/rad]
 P_BAND_STEP = 65         # substep of the band nodes integrated by the kernel (band_substeps;
                          # 0: the band nodes are the solver's, on its step) [s]
+P_STOP_K = 66            # moveable sheaves' end stops: stiffness (0: no stops) [N/m]
+P_STOP_C = 67            # end stops: damping while pressed [N s/m]
+P_STOP_P_LO = 68         # primary sheave travel at its open stop (variator.ratio_max) [m]
+P_STOP_P_HI = 69         # primary sheave travel at its closed stop (variator.ratio_min) [m]
+P_STOP_S_LO = 70         # secondary sheave travel at its open stop (variator.ratio_min) [m]
+P_STOP_S_HI = 71         # secondary sheave travel at its closed stop (variator.ratio_max) [m]
 
 # --- accumulators acc[A_*]: carried between calls, and the outputs of the last call -----------
 A_T_LAST = 0             # time of the last call that advanced the integrals [s]

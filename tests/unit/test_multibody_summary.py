@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from hydraulics.result import fluctuation
-from multibody.result import (EXTRA_KEYS, SCALARS, BeltResult, fluctuations,
-                              ratio_range_warnings)
+from multibody.result import (EXTRA_KEYS, SCALARS, BeltResult, end_stop_warnings,
+                              fluctuations, ratio_range_warnings)
 
 
 def result_with(clamp_p, clamp_s, extra=None):
@@ -49,7 +49,7 @@ def test_without_the_statistic_or_a_window_the_fluctuation_keys_are_none():
 
 
 def test_a_ratio_that_leaves_the_variator_range_is_a_warning():
-    """A shift that ran past the end of the ratio range (the model has no end stops) is not a
+    """A shift that ran past the end of the ratio range (without the model's end stops) is not a
     clean result; a ratio held at an end of the range with its small wander is."""
     t = np.linspace(0.0, 1.0, 101)
     res = result_with(np.full_like(t, 9e3), np.full_like(t, 8e3))
@@ -60,3 +60,23 @@ def test_a_ratio_that_leaves_the_variator_range_is_a_warning():
     ratio[-1] = np.nan                            # a diverged last sample is ignored
     (line,) = ratio_range_warnings(res, 0.8, 2.6)
     assert "0.386 to 2" in line and "variator.ratio_min" in line
+
+
+def test_a_sheave_on_its_end_stop_is_a_warning_with_its_share_and_force():
+    """With pulleys.end_stops the summary says when a moveable sheave pressed a stop in the
+    window (the clamping force is then partly the stop's): the share of samples and the mean
+    stop force k d; nothing inside the range or without stops."""
+    t = np.linspace(0.0, 0.01, 101)
+    res = result_with(np.full_like(t, 9e3), np.full_like(t, 8e3))
+    stops = {"stop_k": 1e9, "stop_p_lo": -0.014, "stop_p_hi": 0.0027,
+             "stop_s_lo": -0.0028, "stop_s_hi": 0.0102}
+    res.meta["par"] = dict(stops)
+    window = np.ones(t.size, dtype=bool)
+    assert end_stop_warnings(res, window) == []  # both sheaves at 0, inside the range
+    x_p = res.scalars[:, SCALARS.index("x_p")]
+    x_p[50:] = 0.0027 + 5e-5                       # on the closed stop for the last half
+    (line,) = end_stop_warnings(res, window)
+    assert "primary sheave pressed its closed end stop" in line and "in 50 % of the window" in line
+    assert "50000 N" in line
+    res.meta["par"]["stop_k"] = 0.0
+    assert end_stop_warnings(res, window) == []
