@@ -163,9 +163,10 @@ def ratio_range_warnings(result: BeltResult, ratio_min: float, ratio_max: float)
 
 def end_stop_warnings(result: BeltResult, mask) -> list[str]:
     """A run whose moveable sheaves pressed an end stop (pulleys.end_stops, kernel.drive.
-    end_stops) during the window: the share of the window samples each pressed one and the
-    mean stop force k d there. The clamping force the summary reports is then partly the
-    stop's, not the belt's: the thrust ratio is not the belt's equilibrium one."""
+    end_stops) during the window: the share of the window samples each pressed one, the mean
+    stop force k d there, the clamping force and the belt's own axial reaction (the wedge's,
+    kernel column axial_*). The clamping force the summary reports is then partly the stop's:
+    its thrust ratio is not the belt's."""
     par = result.meta.get("par") or {}
     k = par.get("stop_k", 0.0)
     if k <= 0.0 or not mask.any():
@@ -173,6 +174,8 @@ def end_stop_warnings(result: BeltResult, mask) -> list[str]:
     out = []
     for side, name in (("p", "primary"), ("s", "secondary")):
         x = result.series(f"x_{side}")[mask]
+        belt = result.series(f"axial_{side}")[mask]
+        clamp = result.series(f"clamp_{side}")[mask]
         lo, hi = par[f"stop_{side}_lo"], par[f"stop_{side}_hi"]
         for bound, which, overlap in ((hi, "closed", x - hi), (lo, "open", lo - x)):
             pressed = overlap > 0.0
@@ -180,7 +183,8 @@ def end_stop_warnings(result: BeltResult, mask) -> list[str]:
                 out.append(f"the {name} sheave pressed its {which} end stop (travel "
                            f"{1e3 * bound:.2f} mm) in {100.0 * pressed.mean():.0f} % of the "
                            f"window, with {k * overlap[pressed].mean():.0f} N on average: the "
-                           f"clamping force there is partly the stop's, not the belt's")
+                           f"clamping force there ({clamp[pressed].mean():.0f} N) is partly the "
+                           f"stop's, the belt's own axial reaction {belt[pressed].mean():.0f} N")
     return out
 
 

@@ -64,8 +64,9 @@ def test_a_ratio_that_leaves_the_variator_range_is_a_warning():
 
 def test_a_sheave_on_its_end_stop_is_a_warning_with_its_share_and_force():
     """With pulleys.end_stops the summary says when a moveable sheave pressed a stop in the
-    window (the clamping force is then partly the stop's): the share of samples and the mean
-    stop force k d; nothing inside the range or without stops."""
+    window (the clamping force is then partly the stop's): the share of samples, the mean stop
+    force k d, the clamping force and the belt's own axial reaction while pressed; nothing
+    inside the range or without stops."""
     t = np.linspace(0.0, 0.01, 101)
     res = result_with(np.full_like(t, 9e3), np.full_like(t, 8e3))
     stops = {"stop_k": 1e9, "stop_p_lo": -0.014, "stop_p_hi": 0.0027,
@@ -75,8 +76,10 @@ def test_a_sheave_on_its_end_stop_is_a_warning_with_its_share_and_force():
     assert end_stop_warnings(res, window) == []  # both sheaves at 0, inside the range
     x_p = res.scalars[:, SCALARS.index("x_p")]
     x_p[50:] = 0.0027 + 5e-5                       # on the closed stop for the last half
+    res.scalars[:, SCALARS.index("axial_p")] = np.where(x_p > 0.0027, 4e4, 9e4)
     (line,) = end_stop_warnings(res, window)
     assert "primary sheave pressed its closed end stop" in line and "in 50 % of the window" in line
-    assert "50000 N" in line
+    assert "with 50000 N on average" in line and "(9000 N)" in line
+    assert "axial reaction 40000 N" in line
     res.meta["par"]["stop_k"] = 0.0
     assert end_stop_warnings(res, window) == []
