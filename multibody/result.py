@@ -101,6 +101,8 @@ REDUCED_PITCH_ANGLE_LIMIT = 0.313
 # summary, and below this ratio, where the smallest belt is outside too, a case is refused one
 # (multibody.segment_limits); docs/sheaves.md
 ELASTIC_REDUCED_RATIO_MIN = 0.9
+# the measurement below it, named by the summary's warning and the refusal before the run
+ELASTIC_REDUCED_MEASURED = "at i = 0.8, 0.4 x: 72 / 100 / 120 segments -6.7 / -17.9 / -11.2 %"
 
 
 def slip_drift(result: BeltResult, mask) -> float:
@@ -229,8 +231,7 @@ def reduction_warnings(meta: dict, traction_primary, traction_secondary,
     if (meta.get("par") or {}).get("sheave_elastic", 0.0) > 0.5:
         low = ratio is not None and ratio < ELASTIC_REDUCED_RATIO_MIN
         where = (f"at i = {ratio:.3f}, below {ELASTIC_REDUCED_RATIO_MIN:g}, every reduced belt "
-                 f"measured is outside (at 0.8: 72 / 100 / 120 segments -6.7 / -17.9 / -11.2 %)"
-                 if low else "72 segments within at i = 0.9-2, 100 / 120 outside at i = 0.8-1")
+                 f"measured is outside ({ELASTIC_REDUCED_MEASURED})" if low else "72 segments within at i = 0.9-2, 100 / 120 outside at i = 0.8-1")
         out.append(f"reduced belt ({n} segments for {physical} elements) on elastic sheaves: "
                    f"its held thrust ratio and band tension scatter about the full belt's with "
                    f"the segment count (thrust ratio -18 to +4 % at 0.4 x; {where}; "

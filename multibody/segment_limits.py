@@ -34,8 +34,8 @@ from __future__ import annotations
 import math
 
 from multibody.parameters import BeltInputError
-from multibody.result import (ELASTIC_REDUCED_RATIO_MIN, REDUCED_PITCH_ANGLE_LIMIT,
-                              REDUCED_TRACTION_LIMIT)
+from multibody.result import (ELASTIC_REDUCED_MEASURED, ELASTIC_REDUCED_RATIO_MIN,
+                              REDUCED_PITCH_ANGLE_LIMIT, REDUCED_TRACTION_LIMIT)
 
 MIN_SEGMENTS_PER_WRAP = 8
 # A segment may stand for at most this many physical elements (r = L / (t N)): the efficiency at
@@ -119,8 +119,8 @@ def _validated_limits(inputs) -> list[tuple[int, str]]:
         out.append((n_phys, f"operating.ratio = {ratio:g} on elastic sheaves "
                             f"(pulleys.sheave_deformation): below i = "
                             f"{ELASTIC_REDUCED_RATIO_MIN:g} every reduced belt measured leaves "
-                            f"the full belt's held thrust ratio (at i = 0.8, 0.4 x: 72 / 100 / "
-                            f"120 segments -6.7 / -17.9 / -11.2 %; docs/sheaves.md)"))
+                            f"the full belt's held thrust ratio ({ELASTIC_REDUCED_MEASURED}; "
+                            f"docs/sheaves.md)"))
     return out
 
 
