@@ -6,7 +6,8 @@ milliseconds with the load ramped in, so every contact law, the drive, the contr
 recorder take part; and a coupled-circuit run with the induction-motor driveline.
 
 A change that is meant to move the physics regenerates the fingerprints deliberately
-(``python tests/regression/test_fingerprint.py --write``) and says so in its commit message.
+(``python tests/regression/test_fingerprint.py --write --reference`` on each kind of machine it
+knows, see CROSS_HOST_RTOL) and says so in its commit message.
 """
 from __future__ import annotations
 
@@ -44,6 +45,18 @@ CASES = {
 # cases' state arrays stay bit for bit.
 MOMENT_RTOL = {"exact": 1e-12, "coupled": 1e-9}
 COUPLED = {"hydraulic_motor"}
+# Bit for bit holds on one kind of CPU only: numba compiles the kernel for the host, and the
+# math library picks its routines by the CPU's features, so another CPU rounds differently and
+# 4 ms of a belt in micro-slip grow that (measured on an AMD EPYC znver3 against the
+# fingerprints of the earlier machine, the same code, of each array's magnitude: positions
+# 9e-7 to 2.5e-4, velocities 4e-3, contact forces 1.5e-2 as contacts flicker on and off, scalar
+# series 9e-3). So fingerprints are kept per host ("hosts": llvm's CPU name and a hash of its
+# features); a host with its own set is held bit for bit to it, any other host to the reference
+# set (the first one written) within CROSS_HOST_RTOL, four times the spread measured.
+CROSS_HOST_RTOL = {"time": 1e-12, "segment_pose": 1e-3, "band_position": 1e-3,
+                   "segment_velocity": 2e-2, "band_forces": 6e-2, "segment_forces": 6e-2,
+                   "scalars": 4e-2}
+REFERENCE = "reference"
 
 
 def moments(x) -> list[float]:
@@ -71,21 +84,50 @@ def fingerprint(overrides) -> dict:
             "moments": {k: moments(v) for k, v in sorted(arrays.items())}}
 
 
+def host() -> str:
+    """The CPU numba compiles the kernel for: llvm's name for it and a hash of its features."""
+    import llvmlite.binding as llvm
+
+    features = hashlib.sha256(str(llvm.get_host_cpu_features()).encode()).hexdigest()[:12]
+    return f"{llvm.get_host_cpu_name()}-{features}"
+
+
+def stored(name) -> tuple[dict, bool]:
+    """The fingerprint of case ``name`` for this host and True; else the reference set's (or,
+    for a case added after it, the first host's that has it) and False."""
+    sets = json.loads(FILE.read_text())["hosts"]
+    here = host()
+    if name in sets.get(here, {}):
+        return sets[here][name], True
+    for key in [REFERENCE, *sorted(sets)]:
+        if name in sets[key]:
+            return sets[key][name], False
+    raise KeyError(f"no fingerprint of {name}: write them (--write)")
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_short_run_is_bit_identical_to_its_fingerprint(name):
-    expected = json.loads(FILE.read_text())[name]
+    expected, own = stored(name)
     got = fingerprint(CASES[name])
     coupled = name in COUPLED
-    rtol = MOMENT_RTOL["coupled" if coupled else "exact"]
     for key, want in expected["moments"].items():
+        rtol = MOMENT_RTOL["coupled" if coupled else "exact"] if own else CROSS_HOST_RTOL[key]
         have = got["moments"][key]
         scale = max(abs(want[2]), 1e-300)
         off = max(abs(a - b) for a, b in zip(have, want)) / scale
         assert off <= rtol, f"{key} moved by {off:.3g} of its magnitude (allowed {rtol:g})"
-    if not coupled:
+    if own and not coupled:
         assert got["sha256"] == expected["sha256"]
 
 
 if __name__ == "__main__" and "--write" in sys.argv:
-    FILE.write_text(json.dumps({k: fingerprint(v) for k, v in CASES.items()}, indent=1) + "\n")
-    print(f"wrote {FILE}")
+    # --write: this host's set (the reference too with --reference); the others stay
+    data = json.loads(FILE.read_text()) if FILE.exists() else {"hosts": {}}
+    new = {k: fingerprint(v) for k, v in CASES.items()}
+    data["hosts"][host()] = new
+    if "--reference" in sys.argv or REFERENCE not in data["hosts"]:
+        data["hosts"][REFERENCE] = new
+    tmp = FILE.with_suffix(".tmp")
+    tmp.write_text(json.dumps(data, indent=1) + "\n")
+    tmp.replace(FILE)
+    print(f"wrote {FILE} for {host()}")
