@@ -95,7 +95,7 @@ def choose_step(n_elements: int, rule: str = "stable", extra=(), safety: float =
     "case" = that number; "stable" = that number, unless it exceeds ``safety`` x the model's
     explicit stability limit (multibody.simulate.run_limits), then that limit rounded down to
     two digits."""
-    from multibody.simulate import AUTO_STEP, prepare, run_limits, step_size_of
+    from multibody.simulate import AUTO_STEP, accuracy_cap, prepare, run_limits, step_size_of
     from pushbelt.bind import belt_inputs
     from pushbelt.case import load_case
 
@@ -107,7 +107,7 @@ def choose_step(n_elements: int, rule: str = "stable", extra=(), safety: float =
     limits = run_limits(params, layout, inputs)  # the run's own: band substeps, friction
     limit = min(limits)
     if h_case == AUTO_STEP:
-        h = step_size_of(case.solver, limits)
+        h = step_size_of(case.solver, limits, accuracy_cap(params, layout, inputs))
     elif rule == "case" or h_case <= safety * limit:
         h = h_case
     else:

@@ -128,7 +128,7 @@ class SolverInputs:
     sample_period: float          # [s]
     steady_window: float          # averaged last part of the run [s]
     integrator: str               # a key of multibody.system.SOLVERS
-    band_integration: str = "solver"  # or "substeps" (multibody.simulate.BAND_IN_SOLVER, ...)
+    band_integration: str = "solver"  # or "implicit", "substeps" (multibody.simulate.BAND_*)
 
 
 @dataclass(frozen=True)

@@ -49,9 +49,10 @@ ONE_EVALUATION_SCHEMES = ("VelocityVerlet",)
 #   0.6 and -0.01 % at 0.5, with slip 0.354 / 0.313 / 0.307 %: 0.5 (the h c / m < 1 of a
 #   linear damper) keeps a margin below the 0.6 that was measured clean.
 AUTO_STEP = "auto"
-# solver.band_integration: the band nodes on their own substeps (multibody.kernel.band_substeps)
-# or the solver's bodies on its step
-BAND_SUBSTEPS, BAND_IN_SOLVER = "substeps", "solver"
+# solver.band_integration: the band nodes on their own substeps (multibody.kernel.band_substeps),
+# on the solver's step with the chain's stiffness implicit (multibody.kernel.band_implicit), or
+# the solver's bodies on its step
+BAND_SUBSTEPS, BAND_IMPLICIT, BAND_IN_SOLVER = "substeps", "implicit", "solver"
 # at most this many band substeps per solver step: the segments take the band's force once per
 # solver step, which biases the belt by O(step) (kernel.band_substeps): measured at i = 1,
 # 0.4 x the slip limit against the band on the solver's step at half its stable step, 2
@@ -60,6 +61,21 @@ BAND_SUBSTEPS, BAND_IN_SOLVER = "substeps", "solver"
 MAX_BAND_SUBSTEPS = 2
 STEP_SAFETY = 0.8
 FRICTION_SAFETY = 0.5
+# with the band chain implicit (solver.band_integration = "implicit") "auto" takes at most this
+# share of a band node's saddle limit (band_step_limit(..., implicit_chain=True), 1.60e-6 s at
+# any segment count): an accuracy limit, as FRICTION_SAFETY's. The belt runs stably up to
+# STEP_SAFETY of it, but its band tension moves linearly with the step, through the implicit
+# friction (its backward-Euler error grows with the regularisation's rate mu N / (v_eps m)),
+# in either band mode alike. Measured (72 segments, i = 1, 0.4 x the slip limit, 0.2 s, the
+# largest tension; tests/integration/test_multibody_belt.py asks < 2 % for a halved step):
+#   implicit, share 0.8 / 0.65 / 0.55 / 0.4 / 0.275: 2171 / 2143 / 2122 / 2093 / 2065 N;
+#   band on the solver's step, 5.95e-7 / 2.98e-7 s: 2084 / 2050 N (-1.6 %);
+#   implicit, 5.95e-7 / 2.98e-7 s: 2084 / 2039 N (-2.2 %, over the 2 %: not the default);
+#   with v_eps = 0.01 m/s instead of 0.003: 0.8 / 0.4: 2074 / 2048 N (-1.3 % instead of -3.6 %);
+#   with the band friction at 0.02 instead of 0.09: 0.8 / 0.4: 2202 / 2118 N (the flanks' then).
+# 0.375 is the step the band on the solver's step takes at 72 segments (5.95e-7 s; there the
+# two modes give the same belt), the one every reduced-belt rule was measured at, at any count.
+IMPLICIT_CHAIN_SAFETY = 0.375
 
 
 class SimulationDiverged(RuntimeError):
@@ -84,19 +100,34 @@ class StopRequest:
     reason: str = ""
 
 
-def band_step_limit(params, layout) -> float:
+def band_step_limit(params, layout, implicit_chain: bool = False) -> float:
     """2 / omega of the band chain on its saddles, sqrt((4 EA / l0 + k_sad) / m_node): a node
     between two links at their axial wave's highest mode, on a held saddle (the step limit of
-    the band nodes, on the solver's step or on their own substeps)."""
+    the band nodes, on the solver's step or on their own substeps).
+
+    With the chain implicit (kernel.band_implicit) only the saddle contact is explicit: the
+    nodes of a segment (its share and the one passing a junction) against the segment's recoil,
+    omega^2 = k_sad (1 / m_node + (n_b + 1) / m_seg), n_b nodes per segment, with the central
+    difference's limit for a damped mode, 2 / omega (sqrt(1 + zeta^2) - zeta), zeta of c_sad.
+    Measured (default case, 0.03 s, load ramped in): estimate 1.60e-6 s at 72 and 156
+    segments; 1.45e-6 s runs at both, 1.52e-6 s diverges at 156 and runs at 72 with the band
+    tension 21 % up (ringing)."""
+    k_sad, m_b = params.saddle_stiffness, params.band_node_mass
+    if implicit_chain:
+        per_segment = params.n_band_nodes / params.n_segments
+        omega = math.sqrt(k_sad * (1.0 / m_b + (per_segment + 1.0) / params.segment_mass))
+        zeta = params.saddle_damping / (2.0 * math.sqrt(k_sad * m_b))
+        return 2.0 / omega * (math.sqrt(1.0 + zeta * zeta) - zeta)
     k_band = params.band_axial_stiffness / layout.band_rest_length
-    return 2.0 / math.sqrt((4.0 * k_band + params.saddle_stiffness) / params.band_node_mass)
+    return 2.0 / math.sqrt((4.0 * k_band + k_sad) / m_b)
 
 
 def step_limits(params, layout, sheave=None, substeps: bool = False,
-                stop=None) -> tuple[float, float]:
+                stop=None, implicit_chain: bool = False) -> tuple[float, float]:
     """The two parts of the explicit step limit: 2 / omega_max for the stiffest modes (band
     chain on its saddle, :func:`band_step_limit`, MAX_BAND_SUBSTEPS times it when the band
-    takes its own substeps; face contacts; wedge; with elastic sheaves their deformation modes,
+    takes its own substeps, the saddle alone when the chain is implicit; face contacts; wedge;
+    with elastic sheaves their deformation modes,
     ``sheave`` = (largest modal stiffness [N m/rad], modal inertia [kg m^2]) from
     :func:`sheave_modes`; with end stops ``stop`` = (stiffness [N/m], sheave mass [kg])), and
     2 m / c for the friction regularisation (a damper of rate
@@ -105,7 +136,7 @@ def step_limits(params, layout, sheave=None, substeps: bool = False,
     k_rad = 2.0 * params.wedge_stiffness * math.sin(params.half_wedge_angle) ** 2
     omegas = [2.0 * math.sqrt(2.0 * params.element_stiffness / m_s),
               math.sqrt(4.0 * k_rad / m_s)]
-    band = band_step_limit(params, layout)
+    band = band_step_limit(params, layout, implicit_chain)
     omegas.append(2.0 / (band * MAX_BAND_SUBSTEPS if substeps else band))
     if stop is not None:  # an end stop pressed by its sheave: k / m_sheave
         omegas.append(math.sqrt(stop[0] / stop[1]))
@@ -137,11 +168,19 @@ def implicit_friction(solver, force_user_function: bool = False) -> bool:
 
 
 def band_substeps(solver, force_user_function: bool = False) -> bool:
-    """Whether the kernel integrates the band nodes in substeps of the solver's step
-    (solver.band_integration = "substeps", multibody.kernel.band_substeps): with the
-    one-evaluation schemes only, whose forces are set once per step."""
+    """Whether the kernel integrates the band nodes itself (solver.band_integration =
+    "substeps", multibody.kernel.band_substeps, or "implicit", one substep with the chain
+    implicit, multibody.kernel.band_implicit): with the one-evaluation schemes only, whose
+    forces are set once per step."""
     return (implicit_friction(solver, force_user_function)
-            and solver.band_integration == BAND_SUBSTEPS)
+            and solver.band_integration in (BAND_SUBSTEPS, BAND_IMPLICIT))
+
+
+def band_implicit(solver, force_user_function: bool = False) -> bool:
+    """Whether the band chain's stiffness is implicit (solver.band_integration = "implicit",
+    multibody.kernel.band_implicit): the kernel carries the band nodes on the solver's step."""
+    return (band_substeps(solver, force_user_function)
+            and solver.band_integration == BAND_IMPLICIT)
 
 
 def explicit_run_limits(params, layout, inputs, force_user_function: bool = False
@@ -151,8 +190,10 @@ def explicit_run_limits(params, layout, inputs, force_user_function: bool = Fals
     MAX_BAND_SUBSTEPS times it when they take their own substeps."""
     pul = inputs.pulleys
     stop = (pul.end_stop_stiffness, pul.sheave_mass) if pul.end_stop_ratios else None
+    implicit_chain = band_implicit(inputs.solver, force_user_function)
     return step_limits(params, layout, sheave_modes(inputs),
-                       band_substeps(inputs.solver, force_user_function), stop)
+                       band_substeps(inputs.solver, force_user_function) and not implicit_chain,
+                       stop, implicit_chain)
 
 
 def run_limits(params, layout, inputs, force_user_function: bool = False
@@ -202,12 +243,20 @@ def auto_step(target: float, sample_period: float, end_time: float) -> float:
     return end_time / max(1, round(end_time / h))
 
 
-def step_size_of(solver, limits: tuple[float, float]) -> float:
+def step_size_of(solver, limits: tuple[float, float], cap: float = math.inf) -> float:
     """The step a run uses: solver.step_size when it is a number, else :func:`auto_step` of
-    the :func:`step_limits`."""
+    the :func:`step_limits`, at most ``cap`` (:func:`accuracy_cap`)."""
     if solver.step_size == AUTO_STEP:
-        return auto_step(auto_target(limits), solver.sample_period, solver.end_time)
+        return auto_step(min(auto_target(limits), cap), solver.sample_period, solver.end_time)
     return float(solver.step_size)
+
+
+def accuracy_cap(params, layout, inputs, force_user_function: bool = False) -> float:
+    """The largest step "auto" takes for accuracy rather than stability: with the band chain
+    implicit, IMPLICIT_CHAIN_SAFETY x a band node's saddle limit; otherwise none (inf)."""
+    if not band_implicit(inputs.solver, force_user_function):
+        return math.inf
+    return IMPLICIT_CHAIN_SAFETY * band_step_limit(params, layout, implicit_chain=True)
 
 
 def run_step(inputs) -> tuple[float, float]:
@@ -216,7 +265,8 @@ def run_step(inputs) -> tuple[float, float]:
     steps, a benchmark)."""
     params, layout, _, _ = prepare(inputs)
     limits = run_limits(params, layout, inputs)
-    return step_size_of(inputs.solver, limits), min(limits)
+    return (step_size_of(inputs.solver, limits, accuracy_cap(params, layout, inputs)),
+            min(limits))
 
 
 def sheave_modes(inputs):
@@ -517,10 +567,12 @@ class _BeltRun:
         params, layout, par, drive0 = prepare(inputs)
         self.once_per_step = implicit_friction(inputs.solver, force_user_function)
         self.substeps = band_substeps(inputs.solver, force_user_function)
+        self.implicit_chain = band_implicit(inputs.solver, force_user_function)
         explicit_limits = explicit_run_limits(params, layout, inputs, force_user_function)
         limits = usable_limits(explicit_limits, self.once_per_step)
-        h = step_size_of(inputs.solver, limits)  # "auto": from the model's estimate
-        _warn_above_stable_step(h, limits)
+        cap = accuracy_cap(params, layout, inputs, force_user_function)
+        h = step_size_of(inputs.solver, limits, cap)  # "auto": from the model's estimate
+        _warn_above_stable_step(h, limits, cap)
         if initial_forces is not None:  # a circuit sets both forces
             par[K.P_CTRL_ON] = 0.0
             par[K.P_CLAMP_P_EXT], par[K.P_CLAMP_S] = initial_forces
@@ -545,7 +597,11 @@ class _BeltRun:
         self.next_progress = 0.0
         if self.once_per_step:  # friction with each contact's end-of-step velocity (issue 13)
             par[K.P_FRICTION_STEP] = h
-        if self.substeps:  # the band nodes on the kernel's own substeps (kernel.band_substeps)
+        if self.implicit_chain:  # one band step per solver step, the chain implicit
+            par[K.P_BAND_STEP] = h
+            self.chain_work = np.zeros((nb, K.BAND_CHAIN_COLUMNS))
+            self.chain_accel = np.zeros(2 * nb)
+        elif self.substeps:  # the band nodes on the kernel's own substeps (kernel.band_substeps)
             par[K.P_BAND_STEP] = band_substep(h, params, layout)
         if checkpoint is not None:
             self._require_step_boundaries()
@@ -567,10 +623,12 @@ class _BeltRun:
         self.q_to, self.q_from = self.q0.copy(), self.q0.copy()
         self.accel = np.zeros(self.solver_index.size)  # the accelerations the solver last used
         self.f_solver = np.zeros(self.solver_index.size)
+        self.v_new = np.zeros(self.solver_index.size)  # the completed half-kick (band in kernel)
         n_samples = int(math.floor(sol.end_time / sol.sample_period + 1e-9)) + 1
         self.recorder = _Recorder(n, nb, n_samples, sol.sample_period, masses, self.h)
         self.meta = _metadata(inputs, params, layout, par, start.acc, self.h, limits,
                               explicit_limits[1])
+        self.meta["step_accuracy_cap"] = cap if math.isfinite(cap) else None
         self.settings = solver_settings(sol.end_time, self.h)
         it = self.settings.timeIntegration
         self.h_solver = it.endTime / it.numberOfSteps
@@ -608,9 +666,7 @@ class _BeltRun:
         Exudyn has just completed the last step's second half-kick with the previous step's
         forces; rebuild the half-step velocity, evaluate the forces at the new positions,
         complete the half-kick with them and hand them to the solver for the next step. With
-        the band on its own substeps (kernel.band_substeps) the band first catches up over the
-        step just made and then takes its own kick (:meth:`_band_catch_up`,
-        :meth:`_band_kick`)."""
+        the band in the kernel (kernel.band_substeps) :meth:`_kernel_band_step` does it."""
         h, accel = self.h, self.accel
         data = mbs.systemData
         q = data.GetODE2Coordinates()
@@ -622,10 +678,8 @@ class _BeltRun:
         if not first:
             v_half -= (0.5 * h) * accel
         if self.substeps:
-            fvec = self._band_kick(self.evaluate(t - h, *self._band_catch_up(q, v_half, first)),
-                                   first)
-        else:
-            fvec = self.evaluate(t - h, q, v_half)  # Exudyn passes the end time of the step
+            return self._kernel_band_step(mbs, t, generic, q, v_half, first)
+        fvec = self.evaluate(t - h, q, v_half)  # Exudyn passes the end time of the step
         np.multiply(fvec, self.inverse_mass, out=accel)
         if not first:
             data.SetODE2Coordinates_t(v_half + (0.5 * h) * accel)
@@ -633,29 +687,31 @@ class _BeltRun:
         mbs.SetObjectParameter(generic, "forceVector", fvec)
         return True
 
-    def _band_catch_up(self, q_solver, v_half, first: bool):
-        """The kernel's full state at the solver's new step boundary: the band moved over the
-        step just made (kernel.band_substeps, the segments and drive on the solver's drift
-        from the last boundary, ``q_from``), the solver's coordinates and half-step velocities
-        as they are."""
-        idx, q, qd = self.solver_index, self.q_now, self.qd_now
-        self.q_to[idx] = q_solver
+    def _kernel_band_step(self, mbs, t, generic, q_solver, v_half, first: bool):
+        """:meth:`pre_step` with the band nodes in the kernel (kernel.band_substeps): the band
+        catches up over the step just made (the segments and drive on the solver's drift from
+        the last boundary), the kernel evaluates at the new boundary, the band takes its kick
+        (half of one before the first step, as the solver's own first half-kick: f / m, or the
+        implicit chain's accelerations, kernel.band_implicit) and the solver its share."""
+        h, par, buf = self.h, self.par, self.buf
+        q, qd = self.q_now, self.qd_now
+        K.catch_up(q_solver, v_half, self.q_from, self.q_to, q, qd, *buf, first)
+        fvec = self.evaluate(t - h, q, qd)
+        h_band = par[K.P_BAND_STEP] * (0.5 if first else 1.0)
+        if self.implicit_chain:  # the chain's modified mass (kernel.band_implicit)
+            K.solve_chain(q, fvec, self.chain_accel, par, buf.band_out, self.chain_work,
+                          self.band_part.start, par[K.P_BAND_STEP])
+            band_accel, dt = self.chain_accel, h_band
+        else:
+            band_accel, dt = fvec[self.band_part], h_band / self.params.band_node_mass
+        K.band_kick(fvec, band_accel, qd, self.band_part.start, dt, self.f_solver,
+                    self.inverse_mass, self.accel, v_half, self.v_new, h)
+        data = mbs.systemData
         if not first:
-            K.band_substeps(self.q_from, self.q_to, q, qd, *self.buf)
-        self.q_from[:] = self.q_to
-        q[idx] = q_solver
-        qd[idx] = v_half
-        return q, qd
-
-    def _band_kick(self, fvec, first: bool):
-        """The band's kick of one substep with the forces just evaluated (half of one before the
-        first step, as the solver's own first half-kick); returns the solver's share of the
-        forces."""
-        band = self.band_part
-        kick = self.par[K.P_BAND_STEP] * (0.5 if first else 1.0) / self.params.band_node_mass
-        self.qd_now[band] += kick * fvec[band]
-        self.f_solver[:] = fvec[self.solver_index]
-        return self.f_solver
+            data.SetODE2Coordinates_t(self.v_new)
+        data.SetODE2Coordinates_tt(self.accel)
+        mbs.SetObjectParameter(generic, "forceVector", self.f_solver)
+        return True
 
     def _stop_at(self, t, reason, what):
         self.state["stop"] = reason
@@ -753,12 +809,12 @@ class _BeltRun:
                                                self.buf.band_out, self.buf.hint)
 
 
-def _warn_above_stable_step(h, limits) -> None:
+def _warn_above_stable_step(h, limits, cap=math.inf) -> None:
     """A given step above the stable-step estimate runs, with this warning on stderr (and one
     in the summary's warnings, multibody.result.run_warnings)."""
     limit = min(limits)
     if h > limit:  # only a number given by the user can be above the estimate
-        warnings.warn(step_warning(h, limit, auto_target(limits)), stacklevel=4)
+        warnings.warn(step_warning(h, limit, min(auto_target(limits), cap)), stacklevel=4)
 
 
 def _divergence_message(acc, t_stop, reason, err, h, limit, band_out, hint) -> str:
@@ -828,7 +884,8 @@ def _metadata(inputs, params, layout, par, eq_acc, h, limits, explicit_friction_
         "step_size": h, "step_rule": "auto" if sol.step_size == AUTO_STEP else "given",
         "band_integration": sol.band_integration if par[K.P_BAND_STEP] > 0.0 else BAND_IN_SOLVER,
         "band_step": float(par[K.P_BAND_STEP]) or h,
-        "band_step_limit": band_step_limit(params, layout),
+        "band_step_limit": band_step_limit(params, layout,
+                                           band_implicit(sol) and par[K.P_BAND_STEP] > 0.0),
         "stable_step_modes": limits[0], "stable_step_friction": explicit_friction_limit,
         "friction_scheme": "implicit" if math.isinf(limits[1]) else "explicit",
         "step_safety": STEP_SAFETY, "friction_safety": FRICTION_SAFETY,

@@ -321,15 +321,19 @@ class SolverSection(Section):
     band_integration: str = param(
         "solver", "measured (issue 13): 'solver': the band nodes are the solver's bodies on its "
         "step, the model every reduced-belt rule was measured on (multi-stage integrators and a "
-        "force user function always do this); 'substeps' (opt in, Velocity Verlet): the kernel "
-        "integrates the band nodes in two substeps of each solver step "
-        "(multibody.kernel.band_substeps), so the step doubles and a run costs 0.35-0.43 x "
-        "(72 / 156 / 400 segments: 76.8 / 354 / 1813 against 216 / 816 / 5140 s per "
-        "simulated s); against 'solver' at half its stable step (72 / 80 segments, i = 1 and 2, "
-        "0.4 and 0.8 x the slip limit): slip -1.6 to -4.0 %, band tension within 4.3 %, thrust "
-        "ratio within 3.9 %, efficiency within 0.36 %, power balance within 0.02 %; but the "
-        "reduced belt at i = 2.6 (95 segments) then slips 15.5 % more than the full belt "
-        "against 14.5 %, over issue 12's 15 %", choices=("substeps", "solver"))
+        "force user function always do this); 'implicit' (opt in, Velocity Verlet): the kernel "
+        "carries the band nodes on the solver's step with the band chain's axial stiffness "
+        "implicit (multibody.kernel.band_implicit), so the chain no longer sets the step and "
+        "'auto' takes 5.95e-7 s at any count up to the physical one, the accuracy step of the "
+        "implicit friction (multibody.simulate.IMPLICIT_CHAIN_SAFETY; 'solver': 2.9e-7 s at 156 "
+        "segments, 1.15e-7 s at 400): at 72 segments the same belt as 'solver' (largest band "
+        "tension within 0.01 %), stable up to 1.28e-6 s; not the default because a halved step "
+        "moves its band tension by 2.2 % at 72 segments (2 % asked; 'solver' 1.7 %); "
+        "'substeps' (opt in, Velocity Verlet): the kernel integrates the band nodes in two "
+        "substeps of each solver step (multibody.kernel.band_substeps), which biases the belt "
+        "by O(step); the reduced belt at i = 2.6 (95 segments) then slips 15.5 % more than the "
+        "full belt against 14.5 %, over issue 12's 15 %",
+        choices=("solver", "implicit", "substeps"))
 
     def check(self):
         if self.step_size != AUTO and self.step_size > self.sample_period:

@@ -300,8 +300,8 @@ def run_overrides(base, ratio, torque, speed_rpm, clamp, end_time, model) -> dic
     with its ramp and window set explicitly, and for the multibody model the belt the model runs
     there (pushbelt.simulation.segment_count_for: 8 segments on the smaller wrap, the physical
     count above 0.5 x the slip limit) and a step inside the model's stable estimate
-    (multibody.simulate.stable_step, halved as its warning advises, rounded down to a whole
-    number of steps per sample)."""
+    (multibody.simulate.stable_step, halved as its warning advises, at most the step "auto"
+    takes, rounded down to a whole number of steps per sample)."""
     ov = {"operating.ratio": ratio, "operating.load_torque": torque,
           "operating.input_speed_rpm": speed_rpm,
           "operating.clamp_secondary": float(f"{clamp:.6g}"), "hydraulics.enabled": False,
@@ -318,7 +318,10 @@ def run_overrides(base, ratio, torque, speed_rpm, clamp, end_time, model) -> dic
 
     case = base.with_overrides(ov)
     ov["belt.n_elements"] = segment_count_for(case)  # 8 on the wrap, the validated range
-    limit = 0.5 * run_step(belt_inputs(base.with_overrides(ov)))[1]  # the stable estimate
+    auto, stable = run_step(belt_inputs(base.with_overrides(ov)))
+    # half the stable estimate, never above the step "auto" takes (with the band chain implicit
+    # that is its accuracy step, multibody.simulate.IMPLICIT_CHAIN_SAFETY)
+    limit = min(0.5 * stable, auto)
     given = case.solver.step_size  # a number caps the step; "auto" leaves it to the limit
     step = limit if given == "auto" else min(float(given), limit)
     # a whole number of steps per sample period (the first sample at t = 0, as the default)

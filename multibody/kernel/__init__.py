@@ -12,6 +12,7 @@ DESIGN.md section or equation, assembled in :mod:`.assembly`:
 - :mod:`.band`: band links, band nodes on the crowned saddles and under the ears, the crown's
   gradient terms.
 - :mod:`.band_substeps`: the band nodes on their own substeps of the solver's step.
+- :mod:`.band_implicit`: the band chain's stiffness implicit (its modified-mass kick).
 - :mod:`.drive`: speed servo or induction motor and primary shaft (ERRATA 25), secondary shaft,
   load inertia and brake (ERRATA 26), ratio controller and sheave clamping.
 - :mod:`.bookkeeping`: watchdog, outputs, works and time integrals.
@@ -26,8 +27,10 @@ Every elastic force is the exact gradient of the energy the law adds to ``A_POTE
 geometry moves with a coordinate (the tangent-point shift, the crown) adds that derivative too.
 
 Usage: ``buf = make_buffers(par, n_segments, hint)``, then ``belt_forces(t, q, qd, *buf)``;
-with the band on its substeps (par[P_BAND_STEP] > 0) also
-``band_substeps(q_from, q_to, q, qd, *buf)`` before each call (multibody.simulate).
+with the band nodes in the kernel (par[P_BAND_STEP] > 0) also
+``catch_up(q_solver, v_half, q_from, q_to, q, qd, *buf, first)`` before each call (it runs
+``band_substeps``) and ``band_kick(...)`` after it, the kick's accelerations f / m or, with the
+chain implicit, ``solve_chain(q, f, out, par, band_out, work, ib, h)`` (multibody.simulate).
 """
 from __future__ import annotations
 
@@ -37,10 +40,13 @@ from pathlib import Path
 
 from multibody.kernel import slots as _slots
 from multibody.kernel.assembly import belt_forces
-from multibody.kernel.band_substeps import band_substeps
+from multibody.kernel.band_implicit import W_COLUMNS as BAND_CHAIN_COLUMNS
+from multibody.kernel.band_implicit import solve_chain
+from multibody.kernel.band_substeps import band_kick, band_substeps, catch_up
 from multibody.kernel.slots import *  # noqa: F401,F403 - the slot names are the kernel's API
 
-__all__ = ["belt_forces", "band_substeps", *_slots.__all__]
+__all__ = ["belt_forces", "band_substeps", "catch_up", "band_kick", "solve_chain",
+           "BAND_CHAIN_COLUMNS", *_slots.__all__]
 
 
 def _dependencies() -> list[Path]:
@@ -74,6 +80,9 @@ def _refresh_stale_cache(stamp: Path | None = None, flush=None) -> bool:
     if flush is None:
         belt_forces.recompile()  # drops the cached code; compiles at the next call
         band_substeps.recompile()
+        solve_chain.recompile()
+        catch_up.recompile()
+        band_kick.recompile()
     else:
         flush()
     try:

@@ -127,3 +127,49 @@ def band_substeps(q_from, q_to, q, qd, f, par, hint, acc, seg_out, band_out, scr
     acc[A_BAND_SUB_DISS] += e_diss
     acc[A_BAND_SUB_CROWN] += e_crown
     return n_sub
+
+
+@numba.njit(cache=True)
+def catch_up(q_solver, v_half, q_from, q_to, q, qd, f, par, hint, acc, seg_out, band_out,
+             scratch, first):
+    """The kernel's full state at the solver's new step boundary (multibody.simulate's
+    pre-step): the band moved over the step just made (:func:`band_substeps`, the segments and
+    drive on the solver's drift from ``q_from``), then the solver's coordinates ``q_solver``
+    and half-step velocities ``v_half`` (the kernel's order without the band nodes) as they
+    are; q_from takes the new boundary."""
+    ib = 3 * scratch.shape[0]
+    ip = ib + 2 * band_out.shape[0]
+    n_all = q.shape[0]
+    for i in range(ib):
+        q_to[i] = q_solver[i]
+    for i in range(ip, n_all):
+        q_to[i] = q_solver[i - ip + ib]
+    if not first:
+        band_substeps(q_from, q_to, q, qd, f, par, hint, acc, seg_out, band_out, scratch)
+    for i in range(n_all):
+        q_from[i] = q_to[i]
+    for i in range(ib):
+        q[i] = q_solver[i]
+        qd[i] = v_half[i]
+    for i in range(ip, n_all):
+        q[i] = q_solver[i - ip + ib]
+        qd[i] = v_half[i - ip + ib]
+
+
+@numba.njit(cache=True)
+def band_kick(f, band_accel, qd, ib, dt, f_solver, inverse_mass, accel, v_half, v_new, h):
+    """After the kernel's call at the step boundary: the band nodes' kick qd += dt band_accel
+    (band_accel in the band's order, from ``ib`` in the kernel's), the solver's share of the
+    forces f (the kernel's order without the band nodes) into f_solver, its accelerations
+    f_solver * inverse_mass and the completed half-kick v_new = v_half + h / 2 accel."""
+    nb2 = band_accel.shape[0]
+    for i in range(nb2):
+        qd[ib + i] += dt * band_accel[i]
+    for i in range(ib):
+        f_solver[i] = f[i]
+    for i in range(ib + nb2, f.shape[0]):
+        f_solver[i - nb2] = f[i]
+    half = 0.5 * h
+    for i in range(f_solver.shape[0]):
+        accel[i] = f_solver[i] * inverse_mass[i]
+        v_new[i] = v_half[i] + half * accel[i]

@@ -5,7 +5,8 @@ a segment for at most 2.17 elements), about twice that, and the physical count
 L / element_thickness. This is the tool that measures reduced belts, so its runs go outside the
 validated range too (belt.reduced_belt_limits = "warn" on every point; their summaries say so).
 Each N runs at its own step, SAFETY x the model's stable-step estimate
-(multibody.simulate.stable_step; with the band on its substeps at most the step "auto" takes),
+(multibody.simulate.stable_step; with the band nodes in the kernel, "implicit" or "substeps",
+at most the step "auto" takes, which with "implicit" is the same at every N),
 rounded down to two digits, unless --step-size is given. The points run on the sweep machinery (local processes or
 --scheduler; DIR/sweep.csv and DIR/points/<id>/; a rerun skips the points already done), then
 DIR/reduction.csv (CONTRACT.md columns and each quantity's relative difference to the largest
@@ -79,12 +80,14 @@ def stable_step_of(case) -> float:
 
 
 def step_for(case, safety: float = SAFETY) -> float:
-    """safety x the stable estimate, rounded down to two significant digits; with the band on
-    its own substeps (solver.band_integration = "substeps") never above the step "auto" takes:
-    beyond it the band's substeps bias the belt more (multibody.kernel.band_substeps)."""
+    """safety x the stable estimate, rounded down to two significant digits; with the band nodes
+    in the kernel (solver.band_integration = "implicit" or "substeps") never above the step
+    "auto" takes: beyond it the implicit friction's step error grows
+    (multibody.simulate.IMPLICIT_CHAIN_SAFETY) and the band's substeps bias the belt more
+    (multibody.kernel.band_substeps)."""
     auto, stable = run_steps_of(case)
     h = safety * stable
-    if case.solver.band_integration == "substeps":
+    if case.solver.band_integration != "solver":
         h = min(h, auto)
     scale = 10.0 ** (math.floor(math.log10(h)) - 1)
     return math.floor(h / scale) * scale
@@ -141,7 +144,10 @@ def run(args) -> int:
     o = base.operating
     title = (f"Reduction study: i = {o.ratio:g}, {o.input_speed_rpm:g} rpm, "
              f"F_s = {o.clamp_secondary:g} N, {o.load_torque:g} N m")
-    notes = [f"step: {'--step-size' if args.step_size else f'{SAFETY} x the stable estimate'}",
+    rule = f"{SAFETY} x the stable estimate"
+    if base.solver.band_integration != "solver":
+        rule += ", at most the step \"auto\" takes"
+    notes = [f"step: {'--step-size' if args.step_size else rule}",
              f"window {base.solver.end_time - base.solver.steady_window:g}-"
              f"{base.solver.end_time:g} s"]
     out = write_outputs(rows, args.out, title=title, notes=notes) if rows else {}

@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from band_mode_checks import assert_physics_does_not_move
 
 from multibody.inputs import SolverInputs
 from multibody.simulate import (BAND_IN_SOLVER, BAND_SUBSTEPS, MAX_BAND_SUBSTEPS, STEP_SAFETY,
                                 band_step_limit, band_substep, band_substeps, prepare)
-from postproc.reduction import strand_tensions
 from pushbelt.bind import belt_inputs
 from pushbelt.case import load_case
 from pushbelt.simulation import run_case
@@ -68,7 +68,7 @@ def test_one_substep_is_the_single_step_scheme():
 
 def test_two_substeps_double_the_step_and_close_the_energy_balance():
     summary, sub = run({"solver.band_integration": BAND_SUBSTEPS})
-    _, ref = run({})  # the default: the band on the solver's step
+    _, ref = run({"solver.band_integration": BAND_IN_SOLVER})  # the band on the solver's step
     meta = sub.meta
     assert ref.meta["band_integration"] == BAND_IN_SOLVER
     assert meta["band_integration"] == BAND_SUBSTEPS
@@ -85,33 +85,11 @@ def test_two_substeps_double_the_step_and_close_the_energy_balance():
 @pytest.mark.parametrize("ratio, fraction", [(1.0, 0.4)])
 def test_the_physics_does_not_move(ratio, fraction, tmp_path):
     """Issue 13's must-hold at one of its points (the note has all four: i = 1 and 2, 0.4 and
-    0.8 x): steady slip, secondary torque, band tension at the wrap ends and efficiency within
-    5 % of the single-step model at half its stable step; power balance within 0.5 %."""
+    0.8 x): band_mode_checks.assert_physics_does_not_move."""
     from pushbelt.bind import slip_limit_torque
-    from pushbelt.simulation import write_results
 
     base = load_case(None, {"operating.ratio": ratio, "solver.end_time": 0.3})
     torque = fraction * slip_limit_torque(base)
-    case = base.with_overrides({"operating.load_torque": torque})
-    runs = {}
-    for name, over in (("substeps", {"solver.band_integration": BAND_SUBSTEPS}), ("reference", {
-            "solver.band_integration": BAND_IN_SOLVER,
-            "solver.step_size": 0.5 * run_limit(case)})):
-        c = case.with_overrides(over)
-        summary, result = run_case(c, return_result=True)
-        write_results(tmp_path / name, result, summary, c)
-        runs[name] = summary, strand_tensions(tmp_path / name / "results.npz")
-    (s, ts), (r, tr) = runs["substeps"], runs["reference"]
-    assert abs(s["power_balance_error"]) < 0.005
-    assert s["slip"] == pytest.approx(r["slip"], rel=0.05)
-    for key in ("torque_secondary", "efficiency"):
-        assert s[key] == pytest.approx(r[key], rel=0.05), key
-    assert ts == pytest.approx(tr, rel=0.05)
+    assert_physics_does_not_move(base.with_overrides({"operating.load_torque": torque}),
+                                 BAND_SUBSTEPS, tmp_path)
 
-
-def run_limit(case) -> float:
-    """The single-step model's stable-step estimate for this case."""
-    from multibody.simulate import run_step
-
-    return run_step(belt_inputs(case.with_overrides(
-        {"solver.band_integration": BAND_IN_SOLVER})))[1]

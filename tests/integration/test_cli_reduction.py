@@ -31,6 +31,13 @@ def test_reduction_table_resume_and_report(tmp_path, capsys):
     assert [int(r["n_elements"]) for r in rows] == [72, 80]
     # each N at its own step: the coarser belt allows the larger one
     assert float(rows[0]["step_size"]) > float(rows[1]["step_size"])
+    # with the band chain implicit: the step "auto" takes, the saddle's accuracy step at any N
+    from pushbelt.case import load_case
+    from pushbelt.commands.reduction import run_steps_of, step_for
+
+    imp = load_case(None, {"belt.n_elements": 72, "solver.band_integration": "implicit"})
+    assert step_for(imp) <= run_steps_of(imp)[0] * (1 + 1e-12)
+    assert step_for(imp) == step_for(imp.with_overrides({"belt.n_elements": 80}))
     # the largest N is the reference: its differences are zero
     assert all(float(rows[1][f"{q}_rel_diff"]) == 0.0 for q in ("slip", "efficiency"))
     assert (out / "reduction.md").is_file() and (out / "reduction.png").is_file()

@@ -24,6 +24,8 @@ SHORT = ["solver.end_time=0.004", "solver.steady_window=0.002", "operating.load_
          "operating.load_ramp_duration=0.002", "solver.sample_period=2e-4"]
 CASES = {
     "default": SHORT,
+    # the band chain implicit, its nodes in the kernel (issue 13)
+    "band_implicit": SHORT + ['solver.band_integration="implicit"'],
     # the band nodes on the kernel's own substeps (issue 13)
     "band_substeps": SHORT + ['solver.band_integration="substeps"'],
     "ratio_2": SHORT + ["operating.ratio=2", "belt.n_elements=80", "solver.step_size=5e-7",

@@ -57,12 +57,20 @@ def test_benchmark_case_reaches_the_default_load_before_the_measured_part():
 
 
 def test_step_rule_caps_the_step_below_the_stability_limit():
+    from multibody.simulate import IMPLICIT_CHAIN_SAFETY, STEP_SAFETY
+
     assert M.nice_floor(1.71e-7) == pytest.approx(1.7e-7)
     assert M.nice_floor(1e-6) == pytest.approx(1e-6)
     for n in (72, 400):
         st = M.choose_step(n)  # the default "auto": the model's own step, under the estimate
         assert st["case_step_size"] == "auto"
-        assert 0.7 * st["stable_step"] <= st["step_size"] <= 0.8 * st["stable_step"]
+        assert 0.7 * st["stable_step"] <= st["step_size"] <= STEP_SAFETY * st["stable_step"]
+        # with the band chain implicit the saddle's limit binds, and "auto" takes its accuracy
+        # share of it (multibody.simulate.IMPLICIT_CHAIN_SAFETY), below STEP_SAFETY
+        imp = M.choose_step(n, extra=['solver.band_integration="implicit"'])
+        cap = IMPLICIT_CHAIN_SAFETY * imp["stable_step"]
+        assert 0.95 * cap <= imp["step_size"] <= cap < STEP_SAFETY * imp["stable_step"]
+        assert imp["step_size"] > 1.5 * st["step_size"] if n == 400 else True
         given = M.choose_step(n, extra=["solver.step_size=1e-5"])  # a number above it: capped
         assert 0.7 * given["stable_step"] <= given["step_size"] <= 0.8 * given["stable_step"]
         assert M.choose_step(n, "case", ["solver.step_size=1e-5"])["step_size"] == 1e-5
@@ -80,7 +88,7 @@ def test_a_refused_segment_count_becomes_the_smallest_accepted_one():
     assert M.admissible_n(72) == (72, "")
 
 
-@pytest.mark.parametrize("band, n_band", [("solver", 216), ("substeps", 0)])
+@pytest.mark.parametrize("band, n_band", [("solver", 216), ("substeps", 0), ("implicit", 0)])
 def test_baseline_has_one_relaxed_native_spring_per_neighbour_pair_and_no_user_function(
         band, n_band):
     """The model's own Exudyn bodies: 3 band nodes per reduced segment (multibody.parameters)
@@ -116,7 +124,7 @@ def test_floor_is_the_models_own_system_with_the_given_force_function():
 
     from multibody.system import SOLVERS, solver_settings
 
-    case = M.benchmark_case(72, 0.005, 0.01)
+    case = M.benchmark_case(72, 0.005, 0.01, ['solver.band_integration="solver"'])
     container, mbs, counts = M.build_baseline(case, force)
     kinds = [mbs.GetObject(i)["objectType"] for i in range(mbs.systemData.NumberOfObjects())]
     assert kinds.count("GenericODE2") == 1 and "ConnectorSpringDamper" not in kinds
