@@ -183,6 +183,28 @@ def test_coupled_circuit_run_resumes_bit_for_bit_in_process():
         assert np.array_equal(resumed.extra[name], series), name
 
 
+@pytest.mark.parametrize("band", ["substeps", "implicit"])
+def test_band_in_the_kernel_resumes_bit_for_bit_in_process(band):
+    """With the band nodes in the kernel (substeps, the implicit chain) their state lives in the
+    runner (q_now, qd_now, q_from), not in Exudyn: the checkpoint carries it, and a run resumed
+    halfway gives the same arrays to the bit."""
+    from multibody.checkpoint import Checkpointer, decode
+    from pushbelt.simulation import simulate
+    from pushbelt.case import dump_case, load_case
+
+    case = load_case(None, ["solver.end_time=0.002", "solver.steady_window=0.001",
+                            "operating.load_ramp_start=0", "operating.load_ramp_duration=1e-3",
+                            "solver.sample_period=5e-5", f'solver.band_integration="{band}"'])
+    written = []
+    full = simulate(case, checkpoint=Checkpointer(
+        "unused", dump_case(case, comments=False), every_steps=1500,
+        write_bytes=lambda path, data: written.append(data)))
+    assert written and full.meta["band_integration"] == band
+    resumed = simulate(case, resume=decode(written[0]))
+    for name in ARRAYS:
+        assert np.array_equal(getattr(resumed, name), getattr(full, name)), name
+
+
 # --- refused checkpoints leave the folder as it was ---------------------------------------------
 def _damaged(data: bytes) -> bytes:
     return data[: len(data) // 2]
