@@ -43,6 +43,29 @@ def test_a_number_overrides_auto():
     assert step_size_of(sol, (1.32e-6, 3.3e-6)) == pytest.approx(1e-4 / 95)  # the modes set it
 
 
+def test_the_accuracy_cap_bounds_auto_but_not_a_number():
+    """With the band chain implicit "auto" takes at most the accuracy cap (a share of the
+    saddle's limit, multibody.simulate.accuracy_cap); a given number is left as it is, and a
+    number above the stable limit is warned about with the cap as what "auto" stays below."""
+    import warnings
+
+    from multibody.simulate import _warn_above_stable_step
+
+    sol = SolverInputs(end_time=0.25, step_size=AUTO_STEP, sample_period=1e-4,
+                       steady_window=0.1, integrator="VelocityVerlet")
+    limits = (1.6e-6, math.inf)
+    assert step_size_of(sol, limits) == pytest.approx(1e-4 / 79)  # 0.8 x 1.6e-6
+    assert step_size_of(sol, limits, cap=6e-7) == pytest.approx(1e-4 / 167)  # the cap binds
+    given = SolverInputs(end_time=0.25, step_size=1.2e-6, sample_period=1e-4,
+                         steady_window=0.1, integrator="VelocityVerlet")
+    assert step_size_of(given, limits, cap=6e-7) == 1.2e-6
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        _warn_above_stable_step(2e-6, limits, 6e-7)
+        _warn_above_stable_step(1.2e-6, limits, 6e-7)  # stable: no warning
+    assert len(caught) == 1 and "6e-07" in str(caught[0].message)
+
+
 def test_each_part_of_the_estimate_has_its_own_share():
     assert auto_target((1.32e-6, 3.3e-6)) == pytest.approx(STEP_SAFETY * 1.32e-6)
     assert auto_target((1.32e-6, 5.52e-7)) == pytest.approx(FRICTION_SAFETY * 5.52e-7)  # 48 kN
