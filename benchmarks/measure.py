@@ -314,14 +314,14 @@ def build_baseline(case, force_function=None):
     from exudyn.itemInterface import (MarkerBodyPosition, MarkerNodePosition,
                                       ObjectConnectorSpringDamper)
 
-    from multibody.simulate import band_substeps, drive_inertias, prepare
+    from multibody.simulate import band_in_kernel, drive_inertias, prepare
     from pushbelt.bind import belt_inputs
 
     inputs = belt_inputs(case)
     params, layout, par, drive0 = prepare(inputs)
     inertias = drive_inertias(inputs)
     # the model's own Exudyn bodies: no band nodes where the kernel carries them
-    with_band = not band_substeps(inputs.solver)
+    with_band = not band_in_kernel(inputs.solver)
     if force_function is not None:
         from multibody.system import build_system
 

@@ -167,19 +167,25 @@ def implicit_friction(solver, force_user_function: bool = False) -> bool:
     return solver.integrator in ONE_EVALUATION_SCHEMES and not force_user_function
 
 
-def band_substeps(solver, force_user_function: bool = False) -> bool:
+def band_in_kernel(solver, force_user_function: bool = False) -> bool:
     """Whether the kernel integrates the band nodes itself (solver.band_integration =
-    "substeps", multibody.kernel.band_substeps, or "implicit", one substep with the chain
-    implicit, multibody.kernel.band_implicit): with the one-evaluation schemes only, whose
-    forces are set once per step."""
+    "substeps", :func:`band_substeps`, or "implicit", :func:`band_implicit`): with the
+    one-evaluation schemes only, whose forces are set once per step."""
     return (implicit_friction(solver, force_user_function)
             and solver.band_integration in (BAND_SUBSTEPS, BAND_IMPLICIT))
+
+
+def band_substeps(solver, force_user_function: bool = False) -> bool:
+    """Whether the kernel integrates the band nodes in substeps of the solver's step
+    (solver.band_integration = "substeps", multibody.kernel.band_substeps)."""
+    return (band_in_kernel(solver, force_user_function)
+            and solver.band_integration == BAND_SUBSTEPS)
 
 
 def band_implicit(solver, force_user_function: bool = False) -> bool:
     """Whether the band chain's stiffness is implicit (solver.band_integration = "implicit",
     multibody.kernel.band_implicit): the kernel carries the band nodes on the solver's step."""
-    return (band_substeps(solver, force_user_function)
+    return (band_in_kernel(solver, force_user_function)
             and solver.band_integration == BAND_IMPLICIT)
 
 
@@ -190,10 +196,9 @@ def explicit_run_limits(params, layout, inputs, force_user_function: bool = Fals
     MAX_BAND_SUBSTEPS times it when they take their own substeps."""
     pul = inputs.pulleys
     stop = (pul.end_stop_stiffness, pul.sheave_mass) if pul.end_stop_ratios else None
-    implicit_chain = band_implicit(inputs.solver, force_user_function)
     return step_limits(params, layout, sheave_modes(inputs),
-                       band_substeps(inputs.solver, force_user_function) and not implicit_chain,
-                       stop, implicit_chain)
+                       band_substeps(inputs.solver, force_user_function), stop,
+                       band_implicit(inputs.solver, force_user_function))
 
 
 def run_limits(params, layout, inputs, force_user_function: bool = False
@@ -566,7 +571,7 @@ class _BeltRun:
                 inputs.control, clamp_secondary=float(initial_forces[1])))
         params, layout, par, drive0 = prepare(inputs)
         self.once_per_step = implicit_friction(inputs.solver, force_user_function)
-        self.substeps = band_substeps(inputs.solver, force_user_function)
+        self.band_in_kernel = band_in_kernel(inputs.solver, force_user_function)
         self.implicit_chain = band_implicit(inputs.solver, force_user_function)
         explicit_limits = explicit_run_limits(params, layout, inputs, force_user_function)
         limits = usable_limits(explicit_limits, self.once_per_step)
@@ -601,19 +606,19 @@ class _BeltRun:
             par[K.P_BAND_STEP] = h
             self.chain_work = np.zeros((nb, K.BAND_CHAIN_COLUMNS))
             self.chain_accel = np.zeros(2 * nb)
-        elif self.substeps:  # the band nodes on the kernel's own substeps (kernel.band_substeps)
+        elif self.band_in_kernel:  # the band nodes on the kernel's substeps (kernel.band_substeps)
             par[K.P_BAND_STEP] = band_substep(h, params, layout)
         if checkpoint is not None:
             self._require_step_boundaries()
         self.system = build_system(layout, params, drive_inertias(inputs), drive0,
                                    force_function=None if self.once_per_step else self.force,
                                    pre_step_function=self.pre_step if self.once_per_step
-                                   else None, with_band=not self.substeps)
+                                   else None, with_band=not self.band_in_kernel)
         self.inverse_mass = 1.0 / self.system.masses
         masses = self.system.masses
         self.solver_index = np.arange(self.q0.size)  # the solver's coordinates in the kernel's
         self.band_part = slice(3 * n, 3 * n + 2 * nb)  # the band nodes' in the kernel's
-        if self.substeps:
+        if self.band_in_kernel:
             ib, ip = self.band_part.start, self.band_part.stop
             self.solver_index = np.r_[0:ib, ip:self.q0.size]
             masses = np.concatenate([masses[:ib], np.full(2 * nb, params.band_node_mass),
@@ -677,7 +682,7 @@ class _BeltRun:
         v_half = data.GetODE2Coordinates_t()
         if not first:
             v_half -= (0.5 * h) * accel
-        if self.substeps:
+        if self.band_in_kernel:
             return self._kernel_band_step(mbs, t, generic, q, v_half, first)
         fvec = self.evaluate(t - h, q, v_half)  # Exudyn passes the end time of the step
         np.multiply(fvec, self.inverse_mass, out=accel)

@@ -6,8 +6,8 @@ import pytest
 
 from multibody.inputs import SolverInputs
 from multibody.simulate import (BAND_IMPLICIT, BAND_IN_SOLVER, IMPLICIT_CHAIN_SAFETY,
-                                STEP_SAFETY, band_implicit, band_step_limit, band_substeps,
-                                prepare, run_step)
+                                STEP_SAFETY, band_implicit, band_in_kernel, band_step_limit,
+                                band_substeps, prepare, run_step)
 from band_mode_checks import assert_physics_does_not_move
 from pushbelt.bind import belt_inputs, slip_limit_torque
 from pushbelt.case import load_case
@@ -24,7 +24,8 @@ def test_only_the_one_evaluation_scheme_takes_the_implicit_chain():
                             steady_window=0.05, integrator=integrator, band_integration=band)
 
     assert band_implicit(solver("VelocityVerlet", BAND_IMPLICIT))
-    assert band_substeps(solver("VelocityVerlet", BAND_IMPLICIT))  # the kernel carries the band
+    assert band_in_kernel(solver("VelocityVerlet", BAND_IMPLICIT))  # the kernel carries the band
+    assert not band_substeps(solver("VelocityVerlet", BAND_IMPLICIT))
     assert not band_implicit(solver("VelocityVerlet", BAND_IMPLICIT), force_user_function=True)
     assert not band_implicit(solver("RK44", BAND_IMPLICIT))
     assert not band_implicit(solver("VelocityVerlet", BAND_IN_SOLVER))
