@@ -558,6 +558,14 @@ def simulate(inputs, progress=None, stop: StopRequest | None = None, clamping=No
     return result
 
 
+def _state_view(getter) -> np.ndarray:
+    """Exudyn's current solver state as a writable view (``copy=False``), fetched anew in each
+    call, never kept: writing into it is Exudyn's SetODE2Coordinates_t / _tt without their
+    element-by-element list conversion (7 us each per step at 72 segments, measured; the view
+    costs 1 us), and a wrong size raises instead of corrupting the state."""
+    return getter(copy=False)
+
+
 class _BeltRun:
     """One run: the model built from the inputs, the kernel's buffers, the Exudyn system, the
     recorder, and the per-step work the solver calls back (:meth:`evaluate`, :meth:`pre_step`)."""
@@ -687,8 +695,8 @@ class _BeltRun:
         fvec = self.evaluate(t - h, q, v_half)  # Exudyn passes the end time of the step
         np.multiply(fvec, self.inverse_mass, out=accel)
         if not first:
-            data.SetODE2Coordinates_t(v_half + (0.5 * h) * accel)
-        data.SetODE2Coordinates_tt(accel)
+            np.add(v_half, (0.5 * h) * accel, out=_state_view(data.GetODE2Coordinates_t))
+        np.copyto(_state_view(data.GetODE2Coordinates_tt), accel)
         mbs.SetObjectParameter(generic, "forceVector", fvec)
         return True
 
@@ -713,8 +721,8 @@ class _BeltRun:
                     self.inverse_mass, self.accel, v_half, self.v_new, h)
         data = mbs.systemData
         if not first:
-            data.SetODE2Coordinates_t(self.v_new)
-        data.SetODE2Coordinates_tt(self.accel)
+            np.copyto(_state_view(data.GetODE2Coordinates_t), self.v_new)
+        np.copyto(_state_view(data.GetODE2Coordinates_tt), self.accel)
         mbs.SetObjectParameter(generic, "forceVector", self.f_solver)
         return True
 
