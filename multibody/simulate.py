@@ -636,6 +636,7 @@ class _BeltRun:
         self.q_to, self.q_from = self.q0.copy(), self.q0.copy()
         self.accel = np.zeros(self.solver_index.size)  # the accelerations the solver last used
         self.f_solver = np.zeros(self.solver_index.size)
+        self.v_half = np.zeros(self.solver_index.size)  # the solver's half-step velocity
         self.v_new = np.zeros(self.solver_index.size)  # the completed half-kick (band in kernel)
         n_samples = int(math.floor(sol.end_time / sol.sample_period + 1e-9)) + 1
         self.recorder = _Recorder(n, nb, n_samples, sol.sample_period, masses, self.h)
@@ -687,16 +688,14 @@ class _BeltRun:
                 and self.checkpoint.due(self.stop.requested)):
             self.save_checkpoint(t, q, data)  # at a step boundary (not after the last step)
         first = self.buf.acc[K.A_CALLS] == 0.0  # before the first step: nothing to complete
-        v_half = data.GetODE2Coordinates_t()
-        if not first:
-            v_half -= (0.5 * h) * accel
+        v_half = self.v_half
+        K.half_step_velocity(_state_view(data.GetODE2Coordinates_t), accel, h, first, v_half)
         if self.band_in_kernel:
             return self._kernel_band_step(mbs, t, generic, q, v_half, first)
         fvec = self.evaluate(t - h, q, v_half)  # Exudyn passes the end time of the step
-        np.multiply(fvec, self.inverse_mass, out=accel)
-        if not first:
-            np.add(v_half, (0.5 * h) * accel, out=_state_view(data.GetODE2Coordinates_t))
-        np.copyto(_state_view(data.GetODE2Coordinates_tt), accel)
+        K.complete_kick(fvec, self.inverse_mass, accel, v_half, h, first,
+                        _state_view(data.GetODE2Coordinates_t),
+                        _state_view(data.GetODE2Coordinates_tt))
         mbs.SetObjectParameter(generic, "forceVector", fvec)
         return True
 

@@ -31,6 +31,8 @@ with the band nodes in the kernel (par[P_BAND_STEP] > 0) also
 ``catch_up(q_solver, v_half, q_from, q_to, q, qd, *buf, first)`` before each call (it runs
 ``band_substeps``) and ``band_kick(...)`` after it, the kick's accelerations f / m or, with the
 chain implicit, ``solve_chain(q, f, out, par, band_out, work, ib, h)`` (multibody.simulate).
+Velocity Verlet's half-kicks around a call with the band in Exudyn: ``half_step_velocity``
+and ``complete_kick`` (kernel.verlet).
 """
 from __future__ import annotations
 
@@ -43,10 +45,11 @@ from multibody.kernel.assembly import belt_forces
 from multibody.kernel.band_implicit import W_COLUMNS as BAND_CHAIN_COLUMNS
 from multibody.kernel.band_implicit import solve_chain
 from multibody.kernel.band_substeps import band_kick, band_substeps, catch_up
+from multibody.kernel.verlet import complete_kick, half_step_velocity
 from multibody.kernel.slots import *  # noqa: F401,F403 - the slot names are the kernel's API
 
 __all__ = ["belt_forces", "band_substeps", "catch_up", "band_kick", "solve_chain",
-           "BAND_CHAIN_COLUMNS", *_slots.__all__]
+           "BAND_CHAIN_COLUMNS", "half_step_velocity", "complete_kick", *_slots.__all__]
 
 
 def _dependencies() -> list[Path]:
