@@ -306,8 +306,9 @@ def build_baseline(case, force_function=None):
     neighbouring band nodes, and each band node and its nearest segment (at rest at the initial
     state); no user function, no contact law. The band nodes and their springs only where they
     are Exudyn's bodies in the model (solver.band_integration = "solver"; with "substeps" or
-    "implicit" the kernel carries them, and their cost is the model's). With ``force_function`` instead: the model's own
-    system (build_system) with that force function and no springs (the empty-callback floor;
+    "implicit" the kernel carries them, and their cost is the model's). With
+    ``force_function`` instead: the model's own system (build_system) with that force
+    function and no springs (the empty-callback floor;
     Exudyn hands a force function q and q_t as lists, which the model's pre-step path does not
     pay, so the model can cost less than this floor).
     Returns (container, mbs, counts)."""

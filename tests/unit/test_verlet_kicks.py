@@ -19,7 +19,7 @@ def _run(h, t_end, k=(4.0e4, 9.0e4), c=(0.0, 0.0), m=(0.5, 2.0)):
     inverse_mass = 1.0 / m
     x, v = np.ones(2), np.zeros(2)
     accel, v_half = np.zeros(2), np.zeros(2)
-    exudyn_accel = np.zeros(2)  # the accelerations Exudyn holds (SetODE2Coordinates_tt)
+    exudyn_accel = np.zeros(2)  # the accelerations Exudyn holds (its ODE2 coordinates_tt)
     e0 = 0.5 * float(np.sum(k * x * x))
     worst = 0.0
     n = int(round(t_end / h))
