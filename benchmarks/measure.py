@@ -161,16 +161,6 @@ def machine_info() -> dict:
 
 
 # --- the model ------------------------------------------------------------------------------
-def initial_state(layout, drive0):
-    """q0, v0 in the model's coordinate order (segments, band nodes, six drive coordinates)."""
-    import numpy as np
-
-    q0 = np.concatenate([layout.segment_pose.ravel(), layout.band_position.ravel(), drive0[0]])
-    v0 = np.concatenate([layout.segment_velocity.ravel(), layout.band_velocity.ravel(),
-                         drive0[1]])
-    return q0, v0
-
-
 def nearest_segments(layout):
     """Index of the segment pitch point nearest to each band node (the kernel's start hint)."""
     import numpy as np
@@ -189,14 +179,13 @@ def kernel_timing(case, calls: int = 1000, repeats: int = 15) -> dict:
     import numpy as np
 
     from multibody import kernel as K
-    from multibody.simulate import prepare
+    from multibody.simulate import initial_coordinates, make_run_buffers, prepare
     from pushbelt.bind import belt_inputs
 
     params, layout, par, drive0 = prepare(belt_inputs(case))
-    n = params.n_segments
-    q, qd = initial_state(layout, drive0)
+    q, qd = initial_coordinates(layout, drive0, not params.flowing_band)
     hint = nearest_segments(layout)
-    buf = K.make_buffers(par, n, hint)
+    buf = make_run_buffers(params, layout, par, q, hint)
     f, acc = buf.f, buf.acc
     kernel = K.belt_forces
     kernel(0.0, q, qd, *buf)  # compile / cache
@@ -306,7 +295,8 @@ def build_baseline(case, force_function=None):
     neighbouring band nodes, and each band node and its nearest segment (at rest at the initial
     state); no user function, no contact law. The band nodes and their springs only where they
     are Exudyn's bodies in the model (solver.band_integration = "solver"; with "substeps" or
-    "implicit" the kernel carries them, and their cost is the model's). With
+    "implicit" the kernel carries them, and their cost is the model's; the flowing band,
+    belt.band_model = "flow", has none). With
     ``force_function`` instead: the model's own system (build_system) with that force
     function and no springs (the empty-callback floor;
     Exudyn hands a force function q and q_t as lists, which the model's pre-step path does not
@@ -323,8 +313,9 @@ def build_baseline(case, force_function=None):
     inputs = belt_inputs(case)
     params, layout, par, drive0 = prepare(inputs)
     inertias = drive_inertias(inputs)
-    # the model's own Exudyn bodies: no band nodes where the kernel carries them
-    with_band = not band_in_kernel(inputs.solver)
+    # the model's own Exudyn bodies: no band nodes where the kernel carries them or where the
+    # band has none (belt.band_model = "flow")
+    with_band = not (band_in_kernel(inputs.solver) or params.flowing_band)
     if force_function is not None:
         from multibody.system import build_system
 

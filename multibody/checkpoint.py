@@ -46,7 +46,10 @@ VERSION = 1
 FILE_NAME = "checkpoint"
 # kernel buffers saved and restored in place (names of the runner's bundle)
 BUFFERS = ("acc", "hint", "par", "accel", "fvec", "seg_out", "band_out", "scratch", "q_now",
-           "qd_now", "q_from")
+           "qd_now", "q_from", "flow")
+# buffers a checkpoint of an earlier version lacks: restored only where this run has them (the
+# flowing band's state, belt.band_model = "flow"; empty with band nodes)
+LATER_BUFFERS = ("flow",)
 # recorder arrays, saved up to the samples taken
 RECORDER_ARRAYS = ("time", "scalars", "pose", "vel", "seg", "band", "bandf", "deformation")
 
@@ -234,7 +237,11 @@ def restore(checkpoint: Checkpoint, q0, qd0, buffers, recorder, clamping,
         put(q0, "q")
         put(qd0, "qd")
         for name in BUFFERS:
-            put(_buffer(buffers, name), f"buffer/{name}")
+            target = _buffer(buffers, name)
+            if (name in LATER_BUFFERS and target.size == 0
+                    and f"buffer/{name}" not in arrays):
+                continue
+            put(target, f"buffer/{name}")
         c = int(header["recorder"]["count"])
         for name in RECORDER_ARRAYS:
             target = getattr(recorder, name)

@@ -39,6 +39,7 @@ class BandInputs:
     saddle_height: float          # saddle above the pitch line [m]
     pack_thickness: float         # [m]
     damping_ratio: float          # of each link, fraction of critical
+    model: str = "nodes"          # "nodes" (kernel.band) or "flow" (kernel.band_flow)
 
 
 @dataclass(frozen=True)

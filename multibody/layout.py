@@ -257,7 +257,9 @@ def build_layout(params, center_distance, r_primary, ratio, omega_primary, clamp
     sb, chord = equal_chords(band_path, params.n_band_nodes, start=s[0] - 0.5 * length)
     bpos, btan = band_path.point(sb)
     wraps = path.wraps
-    m_total = params.band_mass_per_length + params.segment_mass / params.pitch
+    # the elements' and the band's mass per length (a flowing band's rides on the segments)
+    m_total = (params.band_mass_per_length
+               + (params.segment_mass - params.band_lumped_mass) / params.pitch)
     t0 = initial_tension(clamp_secondary, wraps[1], params.half_wedge_angle, m_total, speed)
     rest = chord / (1.0 + t0 / params.band_axial_stiffness)
     band_speed = speed + h * (omega[0] * wraps[0] + omega[1] * wraps[1]) / (wraps[0] + wraps[1])

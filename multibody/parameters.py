@@ -57,7 +57,16 @@ class BeltModelParameters:
     saddle_damping: float
     friction_velocity: float     # regularisation velocity of all Coulomb contacts [m/s]
     reduction_factor: float = 1.0  # r = L / (t N): physical elements per segment
+    band_model: str = "nodes"    # "nodes" (band nodes, kernel.band) or "flow" (kernel.band_flow)
+    band_lumped_mass: float = 0.0  # band mass each segment body carries ("flow") [kg]
 
+    @property
+    def flowing_band(self) -> bool:
+        """Whether the band is the flowing band (no band nodes; belt.band_model = "flow")."""
+        return self.band_model == BAND_FLOW
+
+
+BAND_NODES, BAND_FLOW = "nodes", "flow"  # belt.band_model
 
 # fewest band nodes on a segment: with 2 a segment tips in the compressed arc (see below)
 MIN_NODES_PER_SEGMENT = 3
@@ -98,16 +107,24 @@ def belt_parameters(inputs) -> BeltModelParameters:
     ear_play = seg.ear_clearance + length ** 2 / (8.0 * r_small)
     band_height = band.saddle_height + 0.5 * band.pack_thickness
     band_length = pul.belt_length + 2.0 * math.pi * band_height
+    lumped = 0.0
+    if band.model == BAND_FLOW:
+        # no band nodes: one band point per saddle (the diagnostics' rows), the band's mass
+        # carried by the segments (kernel.band_flow), spread over the saddle length
+        n_band = n
+        lumped = band.mass_per_length * band_length / n
+        inertia += lumped * length ** 2 / 12.0
+    node_mass = band.mass_per_length * band_length / n_band
     return BeltModelParameters(
-        n_segments=n, pitch=pitch, segment_length=length, segment_mass=mass,
+        n_segments=n, pitch=pitch, segment_length=length, segment_mass=mass + lumped,
         segment_inertia=inertia, flank_offset=seg.flank_offset, flank_point_offset=0.4 * length,
         face_height=seg.face_contact_height, band_height=band_height,
         ear_clearance=ear_play, saddle_blend=0.1 * length, n_band_nodes=n_band,
-        band_node_mass=band.mass_per_length * band_length / n_band,
+        band_node_mass=node_mass,
         band_axial_stiffness=band.axial_stiffness, band_mass_per_length=band.mass_per_length,
         band_damping_ratio=band.damping_ratio, half_wedge_angle=pul.half_wedge_angle,
         friction=c.friction, band_friction=c.band_friction, wedge_stiffness=k.wedge_stiffness,
         wedge_damping=k.wedge_damping, element_stiffness=k.element_stiffness,
         element_damping=k.element_damping, saddle_stiffness=k.saddle_stiffness,
         saddle_damping=k.saddle_damping, friction_velocity=c.friction_velocity,
-        reduction_factor=r)
+        reduction_factor=r, band_model=band.model, band_lumped_mass=lumped)

@@ -103,6 +103,24 @@ REDUCED_PITCH_ANGLE_LIMIT = 0.313
 ELASTIC_REDUCED_RATIO_MIN = 0.9
 # the measurement below it, named by the summary's warning and the refusal before the run
 ELASTIC_REDUCED_MEASURED = "at i = 0.8, 0.4 x: 72 / 100 / 120 segments -6.7 / -17.9 / -11.2 %"
+# the flowing band (belt.band_model = "flow") on a reduced belt: measured against its own full
+# belt (156 segments), i = 1, 0.4 x, step-converged (docs/benchmarks.md)
+FLOW_REDUCED_MEASURED = ("72 segments slip 1.22 % against the full belt's 0.70-0.74 % (+66 %), "
+                         "efficiency -2.3 points; the band nodes' 72-segment belt +14 %")
+# the flowing band's full belt against the band nodes' (156 segments, 8 kN, 1600 rpm, 0.25 s,
+# each at its "auto" step; docs/benchmarks.md): why it is experimental
+FLOW_MEASURED = ("at i = 1, 0.4 x the slip limit slip +3 %, efficiency -0.4 points, band "
+                 "tension +8 / +9 %; at 0.8 x slip +131 % (5.8 against 2.5 %), efficiency -4.0 "
+                 "points, thrust ratio -25 %; at i = 2, 0.4 x slip +62 %, band tension +7 / +11 %")
+
+
+def band_model_warnings(meta: dict) -> list[str]:
+    """Every run of the flowing band (belt.band_model = "flow"): it is experimental, its belt
+    not yet the band nodes' (FLOW_MEASURED)."""
+    if meta.get("band_model") != "flow":
+        return []
+    return [f"belt.band_model = \"flow\" is experimental: against the band nodes' belt "
+            f"{FLOW_MEASURED}; for results use \"nodes\""]
 
 
 def slip_drift(result: BeltResult, mask) -> float:
@@ -237,6 +255,10 @@ def reduction_warnings(meta: dict, traction_primary, traction_secondary,
                    f"the segment count (thrust ratio -18 to +4 % at 0.4 x; {where}; "
                    f"docs/sheaves.md); run belt.n_elements = {physical} for the thrust ratio, "
                    f"the band tension and shift rates")
+    if meta.get("band_model") == "flow":
+        out.append(f"reduced belt ({n} segments for {physical} elements) with the flowing band "
+                   f"(belt.band_model = \"flow\"): its reduction is not validated "
+                   f"({FLOW_REDUCED_MEASURED}); run belt.n_elements = {physical}")
     return out
 
 
@@ -309,6 +331,7 @@ def summarize(result: BeltResult, wall_time: float, fluctuation=None) -> dict:
     out["warnings"] += reduction_warnings(meta, out["traction_primary"],
                                           out["traction_secondary"], out["ratio_geometric"])
     out["warnings"] += end_stop_warnings(result, m)
+    out["warnings"] += band_model_warnings(meta)
     out.update(fluctuations(result, w_start, w_end, fluctuation))
     out.update(shift_keys(result, m, out["thrust_ratio"]))
     out.update(spiral_running(result, m))

@@ -19,8 +19,10 @@ secondary torque 1 %, thrust ratio 5 %, strand tensions 5 %), measured against t
   elastic sheaves below i = 0.9 the physical count               i = 0.8, 0.4 x: 72 / 100 /
                                                                   120 segments thrust ratio
                                                                   -6.7 / -17.9 / -11.2 %
+  the flowing band              the physical count               i = 1, 0.4 x: 72 segments
+  (belt.band_model = "flow")                                      slip +66 % over its 156
 
-The first two are what the model can run at all. The last three (the "validated range") say
+The first two are what the model can run at all. The last four (the "validated range") say
 where a reduced belt stops telling the full belt's story: belt.reduced_belt_limits = "refuse"
 (the default) refuses below them with exit 2 naming the smallest N; "warn" runs the belt and
 its summary's warnings say so (multibody.result.reduction_warnings, from the run's own
@@ -35,7 +37,8 @@ import math
 
 from multibody.parameters import BeltInputError
 from multibody.result import (ELASTIC_REDUCED_MEASURED, ELASTIC_REDUCED_RATIO_MIN,
-                              REDUCED_PITCH_ANGLE_LIMIT, REDUCED_TRACTION_LIMIT)
+                              FLOW_REDUCED_MEASURED, REDUCED_PITCH_ANGLE_LIMIT,
+                              REDUCED_TRACTION_LIMIT)
 
 MIN_SEGMENTS_PER_WRAP = 8
 # A segment may stand for at most this many physical elements (r = L / (t N)): the efficiency at
@@ -121,6 +124,9 @@ def _validated_limits(inputs) -> list[tuple[int, str]]:
                             f"{ELASTIC_REDUCED_RATIO_MIN:g} every reduced belt measured leaves "
                             f"the full belt's held thrust ratio ({ELASTIC_REDUCED_MEASURED}; "
                             f"docs/sheaves.md)"))
+    if inputs.band.model == "flow":
+        out.append((n_phys, f"belt.band_model = 'flow': its reduced belts are not validated "
+                            f"({FLOW_REDUCED_MEASURED})"))
     return out
 
 

@@ -76,6 +76,10 @@ FRICTION_SAFETY = 0.5
 # 0.375 is the step the band on the solver's step takes at 72 segments (5.95e-7 s; there the
 # two modes give the same belt), the one every reduced-belt rule was measured at, at any count.
 IMPLICIT_CHAIN_SAFETY = 0.375
+# with the flowing band (belt.band_model = "flow", kernel.band_flow) "auto" takes at most this
+# share of its stable step (flow_band_step_limit): an accuracy step, as above (measured below,
+# docs/benchmarks.md)
+FLOW_STEP_SHARE = 0.25
 
 
 class SimulationDiverged(RuntimeError):
@@ -122,6 +126,27 @@ def band_step_limit(params, layout, implicit_chain: bool = False) -> float:
     return 2.0 / math.sqrt((4.0 * k_band + k_sad) / m_b)
 
 
+def flow_band_step_limit(params) -> float:
+    """2 / omega of a segment between its neighbours with the flowing band
+    (kernel.band_flow): where the band sticks on the saddles each span ties two segments with
+    EA / p, beside the face contacts' 2 k_e, so the alternating mode of a wrap has
+    omega^2 = 4 (EA / p + 2 k_e) / m (m with the band's share), with the central difference's
+    limit for a damped mode, 2 / omega (sqrt(1 + zeta^2) - zeta), zeta of the span damping."""
+    k_span = params.band_axial_stiffness / params.pitch
+    m = params.segment_mass
+    omega = 2.0 * math.sqrt((k_span + 2.0 * params.element_stiffness) / m)
+    zeta = params.band_damping_ratio
+    return 2.0 / omega * (math.sqrt(1.0 + zeta * zeta) - zeta)
+
+
+def flow_span_damping(params) -> float:
+    """The flowing band's damping per unit strain rate [N s]: band.damping_ratio of critical
+    for a span EA / p between two segments (2 zeta sqrt(k m / 2) p)."""
+    k_span = params.band_axial_stiffness / params.pitch
+    return (params.band_damping_ratio * 2.0 * math.sqrt(k_span * 0.5 * params.segment_mass)
+            * params.pitch)
+
+
 def step_limits(params, layout, sheave=None, substeps: bool = False,
                 stop=None, implicit_chain: bool = False) -> tuple[float, float]:
     """The two parts of the explicit step limit: 2 / omega_max for the stiffest modes (band
@@ -136,8 +161,11 @@ def step_limits(params, layout, sheave=None, substeps: bool = False,
     k_rad = 2.0 * params.wedge_stiffness * math.sin(params.half_wedge_angle) ** 2
     omegas = [2.0 * math.sqrt(2.0 * params.element_stiffness / m_s),
               math.sqrt(4.0 * k_rad / m_s)]
-    band = band_step_limit(params, layout, implicit_chain)
-    omegas.append(2.0 / (band * MAX_BAND_SUBSTEPS if substeps else band))
+    if params.flowing_band:  # no band nodes: a segment on its spans (flow_band_step_limit)
+        omegas.append(2.0 / flow_band_step_limit(params))
+    else:
+        band = band_step_limit(params, layout, implicit_chain)
+        omegas.append(2.0 / (band * MAX_BAND_SUBSTEPS if substeps else band))
     if stop is not None:  # an end stop pressed by its sheave: k / m_sheave
         omegas.append(math.sqrt(stop[0] / stop[1]))
     if sheave is not None and sheave[0] > 0.0:
@@ -258,7 +286,10 @@ def step_size_of(solver, limits: tuple[float, float], cap: float = math.inf) -> 
 
 def accuracy_cap(params, layout, inputs, force_user_function: bool = False) -> float:
     """The largest step "auto" takes for accuracy rather than stability: with the band chain
-    implicit, IMPLICIT_CHAIN_SAFETY x a band node's saddle limit; otherwise none (inf)."""
+    implicit, IMPLICIT_CHAIN_SAFETY x a band node's saddle limit; with the flowing band,
+    FLOW_STEP_SHARE x its segment's limit; otherwise none (inf)."""
+    if params.flowing_band:
+        return FLOW_STEP_SHARE * flow_band_step_limit(params)
     if not band_implicit(inputs.solver, force_user_function):
         return math.inf
     return IMPLICIT_CHAIN_SAFETY * band_step_limit(params, layout, implicit_chain=True)
@@ -323,7 +354,7 @@ def _initial_penetration(params, layout):
 class _Recorder:
     """Preallocated sample storage, filled from the force function at each sample time."""
 
-    def __init__(self, n, nb, n_samples, period, masses, step):
+    def __init__(self, n, nb, n_samples, period, masses, step, band_coordinates: bool = True):
         self.period = period
         # a sample is taken at the first step within half a step of its time: the solver's
         # time accumulates rounding (1e-11 s after 5e5 steps), so an exact comparison would
@@ -339,11 +370,14 @@ class _Recorder:
         self.band = np.zeros((n_samples, nb, 2), np.float32)
         self.bandf = np.zeros((n_samples, nb, len(K.BAND_COLS)), np.float32)
         self.n, self.nb = n, nb
+        self.nbq = nb if band_coordinates else 0  # band nodes among the coordinates
         self.masses = masses
         self.n_rigid = len(masses) - (K.N_DRIVE - K.N_RIGID_DRIVE)  # before the deformation
         self.deformation = np.zeros((n_samples, K.N_DRIVE - K.N_RIGID_DRIVE))
 
-    def record(self, t, q, qd, acc, seg_out, band_out):
+    def record(self, t, q, qd, acc, seg_out, band_out, band_xy=None):
+        """One sample; ``band_xy`` (nb, 2): the band points when they are not coordinates (the
+        flowing band's saddle points)."""
         i = self.count
         if i >= len(self.time):
             return
@@ -351,10 +385,11 @@ class _Recorder:
         self.time[i] = t
         self.pose[i] = q[:3 * n].reshape(n, 3)
         self.vel[i] = qd[:3 * n].reshape(n, 3)
-        self.band[i] = q[3 * n:3 * n + 2 * nb].reshape(nb, 2)
+        self.band[i] = (band_xy if band_xy is not None
+                        else q[3 * n:3 * n + 2 * nb].reshape(nb, 2))
         self.seg[i] = seg_out
         self.bandf[i] = band_out
-        d = 3 * n + 2 * nb
+        d = 3 * n + 2 * self.nbq
         row = self.scalars[i]
         row[IX["theta_p"]:IX["theta_l"] + 1] = q[d:d + K.N_RIGID_DRIVE]
         row[IX["omega_p"]], row[IX["omega_s"]] = qd[d + K.D_THETA_P], qd[d + K.D_THETA_S]
@@ -415,7 +450,7 @@ def prepare(inputs):
     q_drive = np.zeros(K.N_DRIVE)  # the sheaves' deformation coordinates start undeformed
     v_drive = np.zeros(K.N_DRIVE)
     v_drive[:K.N_RIGID_DRIVE] = [w_p, w_s, 0.0, 0.0, w_p, w_s]
-    q0, v0 = initial_coordinates(layout, (q_drive, v_drive))
+    q0, v0 = initial_coordinates(layout, (q_drive, v_drive), not params.flowing_band)
     _equilibrate(params, layout, par, q0, v0, _initial_hints(layout, params.n_band_nodes),
                  ctrl.clamp_secondary)
     return params, layout, par, (q_drive, v_drive)
@@ -454,7 +489,41 @@ def _kernel_parameters(inputs, params, layout, delta0) -> np.ndarray:
         max_band_strain=0.01, max_speed=20.0 * layout.belt_speed + 50.0,
         seg_mass=params.segment_mass, seg_inertia=params.segment_inertia, band_node_mass=m_b,
         friction_step=0.0, **_sheave_parameters(inputs),
-        **_end_stop_parameters(inputs, params, layout))
+        **_end_stop_parameters(inputs, params, layout), **_flow_parameters(params))
+
+
+def _flow_parameters(params) -> dict:
+    """The flowing band's slots (kernel.band_flow); nothing with band nodes."""
+    if not params.flowing_band:
+        return {}
+    return {"band_flow": 1.0, "band_ea": params.band_axial_stiffness,
+            "band_c_mat": flow_span_damping(params), "band_mpl": params.band_mass_per_length}
+
+
+def flow_rest_lengths(params, layout, q) -> np.ndarray:
+    """The flowing band's material in each span at the start: the span's path length
+    (kernel.band_flow.span_length through the saddle points of q) unstrained from the
+    layout's tension T0, L / (1 + T0 / EA)."""
+    from multibody.kernel.band_flow import span_length
+
+    n, bh = params.n_segments, params.band_height
+    pose = q[:3 * n].reshape(n, 3)
+    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+    px, py = pose[:, 0] + bh * s, pose[:, 1] - bh * c
+    out = np.empty(n)
+    for j in range(n):
+        m, k, k2 = (j - 1) % n, (j + 1) % n, (j + 2) % n
+        out[j] = span_length(px[m], py[m], px[j], py[j], px[k], py[k], px[k2], py[k2])[0]
+    return out / (1.0 + layout.tension0 / params.band_axial_stiffness)
+
+
+def make_run_buffers(params, layout, par, q, hint) -> K.KernelBuffers:
+    """The kernel's buffers of a run of these parameters: with the flowing band its
+    material's rest lengths at q and the start tension."""
+    if not params.flowing_band:
+        return K.make_buffers(par, params.n_segments, hint)
+    return K.make_buffers(par, params.n_segments, hint, flow_rest_lengths(params, layout, q),
+                          layout.tension0)
 
 
 def end_stop_travels(inputs, params, layout) -> tuple[float, float, float, float]:
@@ -499,10 +568,13 @@ def _release_parameters(ctrl) -> dict:
     return {"ctrl_release": ctrl.release_time, "clamp_p_set": force}
 
 
-def initial_coordinates(layout, drive0):
-    """All coordinates and velocities at t = 0, in the kernel's order."""
-    q0 = np.concatenate([layout.segment_pose.ravel(), layout.band_position.ravel(), drive0[0]])
-    v0 = np.concatenate([layout.segment_velocity.ravel(), layout.band_velocity.ravel(),
+def initial_coordinates(layout, drive0, band: bool = True):
+    """All coordinates and velocities at t = 0, in the kernel's order (``band`` False: the
+    flowing band's, without band nodes)."""
+    nb = len(layout.band_position) if band else 0
+    q0 = np.concatenate([layout.segment_pose.ravel(), layout.band_position[:nb].ravel(),
+                         drive0[0]])
+    v0 = np.concatenate([layout.segment_velocity.ravel(), layout.band_velocity[:nb].ravel(),
                          drive0[1]])
     return q0, v0
 
@@ -517,7 +589,7 @@ def _equilibrate(params, layout, par, q, qd, hint, clamp_secondary):
     """Scale both pulleys' wedge pre-penetration so that the secondary's wedge reaction at t = 0
     equals the prescribed clamping force (the band keeps its no-load tension T0), and set the
     primary feed-forward force to the primary's reaction."""
-    buf = K.make_buffers(par, params.n_segments, hint)
+    buf = make_run_buffers(params, layout, par, q, hint)
     for _ in range(30):
         buf.restart(hint)
         K.belt_forces(0.0, q, qd, *buf)
@@ -603,10 +675,14 @@ class _BeltRun:
             self.release = ReleaseWatch(inputs.control, self.state)
         self.next_release = self.release.next_event if self.release is not None else math.inf
         n, nb = params.n_segments, params.n_band_nodes
-        self.q0, self.v0 = initial_coordinates(layout, drive0)
-        self.buf = K.make_buffers(par, n, _initial_hints(layout, nb))  # the run's kernel arrays
-        start = K.make_buffers(par, n, self.buf.hint)  # one evaluation at t = 0 (metadata)
+        flowing = params.flowing_band
+        self.q0, self.v0 = initial_coordinates(layout, drive0, not flowing)
+        hints = _initial_hints(layout, nb)
+        self.buf = make_run_buffers(params, layout, par, self.q0, hints)  # the run's arrays
+        start = make_run_buffers(params, layout, par, self.q0, hints)  # t = 0 (metadata)
         K.belt_forces(0.0, self.q0, self.v0, *start)
+        # the flowing band's saddle points, recorded as the band's points
+        self.band_xy = self.buf.flow[:, K.FL_X:K.FL_Y + 1] if flowing else None
         self.next_progress = 0.0
         if self.once_per_step:  # friction with each contact's end-of-step velocity (issue 13)
             par[K.P_FRICTION_STEP] = h
@@ -621,7 +697,8 @@ class _BeltRun:
         self.system = build_system(layout, params, drive_inertias(inputs), drive0,
                                    force_function=None if self.once_per_step else self.force,
                                    pre_step_function=self.pre_step if self.once_per_step
-                                   else None, with_band=not self.band_in_kernel)
+                                   else None,
+                                   with_band=not (self.band_in_kernel or flowing))
         self.inverse_mass = 1.0 / self.system.masses
         masses = self.system.masses
         self.solver_index = np.arange(self.q0.size)  # the solver's coordinates in the kernel's
@@ -639,7 +716,8 @@ class _BeltRun:
         self.v_half = np.zeros(self.solver_index.size)  # the solver's half-step velocity
         self.v_new = np.zeros(self.solver_index.size)  # the completed half-kick (band in kernel)
         n_samples = int(math.floor(sol.end_time / sol.sample_period + 1e-9)) + 1
-        self.recorder = _Recorder(n, nb, n_samples, sol.sample_period, masses, self.h)
+        self.recorder = _Recorder(n, nb, n_samples, sol.sample_period, masses, self.h,
+                                  band_coordinates=not flowing)
         self.meta = _metadata(inputs, params, layout, par, start.acc, self.h, limits,
                               explicit_limits[1])
         self.meta["step_accuracy_cap"] = cap if math.isfinite(cap) else None
@@ -660,7 +738,7 @@ class _BeltRun:
         if acc[K.A_STATUS] != K.OK:  # before recording: keep only healthy samples
             self._stop_at(t, "diverged", "watchdog")
         if t >= self.recorder.next_time:
-            self.recorder.record(t, qa, qda, acc, buf.seg_out, buf.band_out)
+            self.recorder.record(t, qa, qda, acc, buf.seg_out, buf.band_out, self.band_xy)
             if self.progress is not None and t >= self.next_progress:
                 self.progress(t / self.sol.end_time)
                 self.next_progress = t + self.sol.end_time / 200.0
@@ -737,7 +815,8 @@ class _BeltRun:
         b = self.buf
         return {"acc": b.acc, "hint": b.hint, "par": self.par, "accel": self.accel,
                 "fvec": b.f, "seg_out": b.seg_out, "band_out": b.band_out, "scratch": b.scratch,
-                "q_now": self.q_now, "qd_now": self.qd_now, "q_from": self.q_from}
+                "q_now": self.q_now, "qd_now": self.qd_now, "q_from": self.q_from,
+                "flow": b.flow}
 
     def restore(self, resume) -> None:
         """Put a checkpoint's state in place of the initial one."""
@@ -883,6 +962,7 @@ def _metadata(inputs, params, layout, par, eq_acc, h, limits, explicit_friction_
     sol = inputs.solver
     return {
         "n_elements": params.n_segments, "n_band_nodes": params.n_band_nodes,
+        "band_model": params.band_model,
         "physical_elements": inputs.segments.physical_elements, "pitch": params.pitch,
         "segment_length": params.segment_length, "segment_mass": params.segment_mass,
         "band_node_mass": params.band_node_mass, "half_wedge_angle": params.half_wedge_angle,
@@ -896,8 +976,9 @@ def _metadata(inputs, params, layout, par, eq_acc, h, limits, explicit_friction_
         "step_size": h, "step_rule": "auto" if sol.step_size == AUTO_STEP else "given",
         "band_integration": sol.band_integration if par[K.P_BAND_STEP] > 0.0 else BAND_IN_SOLVER,
         "band_step": float(par[K.P_BAND_STEP]) or h,
-        "band_step_limit": band_step_limit(params, layout,
-                                           band_implicit(sol) and par[K.P_BAND_STEP] > 0.0),
+        "band_step_limit": (flow_band_step_limit(params) if params.flowing_band else
+                            band_step_limit(params, layout,
+                                            band_implicit(sol) and par[K.P_BAND_STEP] > 0.0)),
         "stable_step_modes": limits[0], "stable_step_friction": explicit_friction_limit,
         "friction_scheme": "implicit" if math.isinf(limits[1]) else "explicit",
         "step_safety": STEP_SAFETY, "friction_safety": FRICTION_SAFETY,

@@ -50,7 +50,8 @@ def belt_inputs(case):
         band=mi.BandInputs(
             nodes_per_segment=b.band_nodes_per_element, mass_per_length=b.band_mass_per_length,
             axial_stiffness=b.band_axial_stiffness, saddle_height=b.saddle_height,
-            pack_thickness=b.band_pack_thickness, damping_ratio=c.band_damping_ratio),
+            pack_thickness=b.band_pack_thickness, damping_ratio=c.band_damping_ratio,
+            model=b.band_model),
         contacts=mi.ContactInputs(
             friction=v.friction, band_friction=b.band_friction,
             wedge_stiffness=c.wedge_stiffness, wedge_damping=c.wedge_damping,

@@ -107,6 +107,15 @@ class BeltSection(Section):
         "every segment, the full belt's too, runs at least 3 sharing that support "
         "(docs/reduction.md: with 2 a segment tips in the compressed arc; i = 1, 0.8 x: the "
         "full belt slipped 4.54 % with 2, 2.70 % with 3)", "", 1, 8)
+    band_model: str = param(
+        "nodes", "measured (issue 13): 'nodes': the band pack a chain of band nodes on the "
+        "saddles (multibody.kernel.band), whose axial wave sets the step (~1 / N); 'flow' "
+        "(experimental, opt in, Velocity Verlet, the physical count unless "
+        "belt.reduced_belt_limits = 'warn'): a massless band on the saddles whose material flows "
+        "over them against the band-saddle friction, its mass on the segments "
+        "(multibody.kernel.band_flow): no band nodes, 'auto' 1.7 x the nodes' step at 156 "
+        "segments, but against the band nodes at 156 segments slip +3 / +131 / +62 % at i = 1 "
+        "0.4 x / 0.8 x / i = 2 0.4 x, band tension +7-11 % (README)", choices=("nodes", "flow"))
 
     @property
     def band_pack_thickness(self) -> float:
@@ -372,6 +381,21 @@ class Case:
                             f"{self.physical_elements}")
         resolve_timing(o, self.solver)  # the ramp and the window fit the run, else CaseError
         self._check_primary_control()
+        self._check_band_model()
+
+    def _check_band_model(self):
+        """belt.band_model = "flow" advances the band's material once per step: Velocity
+        Verlet (forces set once per step), and the band has no nodes to integrate."""
+        if self.belt.band_model != "flow":
+            return
+        s = self.solver
+        if s.integrator != "VelocityVerlet":
+            raise CaseError("solver.integrator", s.integrator,
+                            "belt.band_model = 'flow' needs 'VelocityVerlet' (the band's "
+                            "material advances once per step)")
+        if s.band_integration != "solver":
+            raise CaseError("solver.band_integration", s.band_integration,
+                            "belt.band_model = 'flow' has no band nodes: leave it 'solver'")
 
     def _check_primary_control(self):
         """Cross-key rules of operating.primary_control (issue 14): "hydraulic" needs the

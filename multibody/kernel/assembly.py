@@ -13,6 +13,7 @@ import numba
 
 from multibody.kernel.band import (band_links, crown_forces, frames_and_crowns, saddle_forces,
                                   saddle_law_of)
+from multibody.kernel.band_flow import flow_band_forces
 from multibody.kernel.bookkeeping import (advance_integrals, latch_status, store_outputs,
                                           watchdog)
 from multibody.kernel.drive import (end_stops, primary_drive, ratio_controller,
@@ -26,13 +27,14 @@ from multibody.kernel.slots import (A_BAND_SUB_CROWN, A_BAND_SUB_DISS, A_FRICTIO
                                     P_DELTA0_P, P_DELTA0_S, P_FACE_H, P_FLANK_X, P_FLANK_Y,
                                     P_K_BAND, P_K_E, P_K_W, P_L0_BAND, P_MU, P_RG0_P, P_RG0_S,
                                     P_SEG_LEN, P_V_EPS, P_FRICTION_STEP, P_SEG_MASS,
-                                    P_SEG_INERTIA, P_SHEAVE_ELASTIC, P_BAND_STEP)
+                                    P_SEG_INERTIA, P_SHEAVE_ELASTIC, P_BAND_STEP,
+                                    P_BAND_FLOW)
 from multibody.kernel.wedge import (Pulley, WedgeLaw, flank_friction, groove,
                                     tangent_directions, wedge_forces)
 
 
 @numba.njit(cache=True)
-def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
+def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch, flow):
     """Generalised forces f (RHS of M q'' = f) of all belt contacts, the drive and the clamping
     at time t, coordinates q and velocities qd (order: multibody.kernel.slots).
 
@@ -40,12 +42,14 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
     ``belt_forces(t, q, qd, *buffers)``): f is overwritten; par is read; hint (the segment each
     band node rests on) and acc (integrals, watchdog, outputs) are updated; seg_out (n, 9) and
     band_out (nb, 4) receive the diagnostics; scratch (n, SC_*) holds each segment's direction,
-    saddle crown and flank loads for this call."""
+    saddle crown and flank loads for this call; flow (n, FL_*) is the flowing band's state and
+    work (kernel.band_flow; par[P_BAND_FLOW] = 1: no band coordinates, band_out per saddle)."""
     n, nb = scratch.shape[0], band_out.shape[0]
+    flowing = par[P_BAND_FLOW] != 0.0
     for i in range(f.shape[0]):
         f[i] = 0.0
     ib = 3 * n              # first band coordinate
-    ip = ib + 2 * nb        # first drive coordinate
+    ip = ib + (0 if flowing else 2 * nb)  # first drive coordinate
     i_xp, i_xs = ip + D_X_P, ip + D_X_S
 
     seg_len = par[P_SEG_LEN]
@@ -98,13 +102,19 @@ def belt_forces(t, q, qd, f, par, hint, acc, seg_out, band_out, scratch):
 
     # band pack: links, nodes on the saddles and under the ears, the crown's own forces
     p_not_band = p_diss
-    potential, p_diss, status, worst_strain = band_links(
-        q, qd, f, band_out, ib, par[P_K_BAND], par[P_C_BAND], par[P_L0_BAND], potential, p_diss,
-        status)
-    potential, p_diss, worst_pen, worst_idx, worst_kind, iters = saddle_forces(
-        q, qd, f, hint, band_out, scratch, ib, saddle_law, potential, p_diss, worst_pen,
-        worst_idx, worst_kind)
-    p_crown = crown_forces(f, scratch, rgd_p, rgd_s)
+    if flowing:  # the band's material flowing over the saddles (kernel.band_flow)
+        potential, p_diss, status, worst_strain, iters = flow_band_forces(
+            q, qd, f, band_out, scratch, flow, par, par[P_FRICTION_STEP], potential, p_diss,
+            status)
+        p_crown = 0.0
+    else:
+        potential, p_diss, status, worst_strain = band_links(
+            q, qd, f, band_out, ib, par[P_K_BAND], par[P_C_BAND], par[P_L0_BAND], potential,
+            p_diss, status)
+        potential, p_diss, worst_pen, worst_idx, worst_kind, iters = saddle_forces(
+            q, qd, f, hint, band_out, scratch, ib, saddle_law, potential, p_diss, worst_pen,
+            worst_idx, worst_kind)
+        p_crown = crown_forces(f, scratch, rgd_p, rgd_s)
     if h_band > 0.0:
         # the band's powers over the solver's step: the substeps before this call (booked by
         # band_substeps.band_substeps) and this one, each over its substep (rectangle rule)

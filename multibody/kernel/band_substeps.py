@@ -131,12 +131,13 @@ def band_substeps(q_from, q_to, q, qd, f, par, hint, acc, seg_out, band_out, scr
 
 @numba.njit(cache=True)
 def catch_up(q_solver, v_half, q_from, q_to, q, qd, f, par, hint, acc, seg_out, band_out,
-             scratch, first):
+             scratch, flow, first):
     """The kernel's full state at the solver's new step boundary (multibody.simulate's
     pre-step): the band moved over the step just made (:func:`band_substeps`, the segments and
     drive on the solver's drift from ``q_from``), then the solver's coordinates ``q_solver``
     and half-step velocities ``v_half`` (the kernel's order without the band nodes) as they
-    are; q_from takes the new boundary."""
+    are; q_from takes the new boundary. The buffers are the kernel's (``*buffers``; ``flow``,
+    the flowing band's, is empty here: band nodes only)."""
     ib = 3 * scratch.shape[0]
     ip = ib + 2 * band_out.shape[0]
     n_all = q.shape[0]

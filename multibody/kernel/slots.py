@@ -92,6 +92,10 @@ P_STOP_P_LO = 68         # primary sheave travel at its open stop (variator.rati
 P_STOP_P_HI = 69         # primary sheave travel at its closed stop (variator.ratio_min) [m]
 P_STOP_S_LO = 70         # secondary sheave travel at its open stop (variator.ratio_min) [m]
 P_STOP_S_HI = 71         # secondary sheave travel at its closed stop (variator.ratio_max) [m]
+P_BAND_FLOW = 72         # 1: the band is the flowing band of kernel.band_flow (no band nodes)
+P_BAND_EA = 73           # flowing band: the pack's axial stiffness EA [N]
+P_BAND_C_MAT = 74        # flowing band: damping per unit strain rate, link damping x l0 [N s]
+P_BAND_MPL = 75          # flowing band: the pack's mass per length m' [kg/m]
 
 # --- accumulators acc[A_*]: carried between calls, and the outputs of the last call -----------
 A_T_LAST = 0             # time of the last call that advanced the integrals [s]
@@ -153,6 +157,34 @@ B_SADDLE_NORMAL = 1      # saddle normal force on the node [N]
 B_SADDLE_FRICTION = 2    # saddle friction force on the node [N]
 B_SLIDE = 3              # weighted sliding speed of the node on the saddles [m/s]
 
+# --- the flowing band (kernel.band_flow) flow[k, FL_*]: span k (saddle k -> k + 1), saddle k --
+FL_REST = 0              # state: rest length of the band material in span k [m]
+FL_SLIP = 1              # state: slip rate of the band over saddle k, forward positive [m/s]
+FL_TENSION = 2           # state: tension of span k at the last call [N]
+FL_X = 3                 # saddle point of segment k, x [m]
+FL_Y = 4                 # saddle point of segment k, y [m]
+FL_L = 5                 # path length of span k [m]
+FL_LDOT = 6              # its rate [m/s]
+FL_G0X = 7               # d L_k / d P of the four points its curve runs through:
+FL_G0Y = 8               # saddles k - 1 (G0), k (G1), k + 1 (G2), k + 2 (G3)
+FL_G1X = 9
+FL_G1Y = 10
+FL_G2X = 11
+FL_G2Y = 12
+FL_G3X = 13
+FL_G3Y = 14
+FL_BX = 15               # work: sum over the spans of d L / d P_k at saddle k (the turning)
+FL_BY = 16
+FL_A = 17                # work: d T_k / d (dm_k/dt) = (h EA + c l0) / m_k [N s/m]
+FL_T0 = 18               # work: tension of span k at zero slip [N]
+FL_MU_N = 19             # work: friction capacity mu_b N of saddle k [N]
+FL_DIAG = 20             # work: Newton matrix diagonal
+FL_R = 21                # work: residual r_k
+FL_DW = 22               # work: Newton step
+FL_WORK_C = 23           # work: cyclic Thomas sweep
+FL_WORK_Y = 24
+FL_WORK_Z = 25
+
 # --- per-segment work values of one call scratch[k, SC_*] -------------------------------------
 SC_COS = 0               # cos theta
 SC_SIN = 1               # sin theta
@@ -205,6 +237,7 @@ ACC_NAMES = _table("A_")
 SEG_COLS = _table("S_")
 BAND_COLS = _table("B_")
 SCRATCH_COLS = _table("SC_")
+FLOW_COLS = _table("FL_")
 DRIVE_COORDS = _table("D_")
 P = {name: i for i, name in enumerate(PAR_NAMES)}
 A = {name: i for i, name in enumerate(ACC_NAMES)}
@@ -239,6 +272,7 @@ class KernelBuffers(NamedTuple):
     seg_out: np.ndarray   # (n, len(SEG_COLS))
     band_out: np.ndarray  # (nb, len(BAND_COLS))
     scratch: np.ndarray   # (n, len(SCRATCH_COLS))
+    flow: np.ndarray      # (n, len(FLOW_COLS)) with the flowing band, else (0, ...)
 
     def restart(self, hint) -> None:
         """Zero the accumulators and reset the band hints: the next call evaluates a state
@@ -247,15 +281,24 @@ class KernelBuffers(NamedTuple):
         self.hint[:] = hint
 
 
-def make_buffers(par: np.ndarray, n_segments: int, hint) -> KernelBuffers:
+def make_buffers(par: np.ndarray, n_segments: int, hint, flow_rest=None,
+                 flow_tension: float = 0.0) -> KernelBuffers:
     """Buffers for a belt of ``n_segments`` segments and ``len(hint)`` band nodes; ``par`` is
-    used as is (the caller may change its slots between calls), ``hint`` is copied."""
+    used as is (the caller may change its slots between calls), ``hint`` is copied. With the
+    flowing band (par[P_BAND_FLOW] = 1) the band has no coordinates, ``len(hint)`` is n (its
+    rows are the saddles), ``flow_rest`` (n,) is the material's rest length in each span and
+    ``flow_tension`` the spans' tension the first call takes for the saddles' pressure."""
     n, nb = int(n_segments), len(hint)
-    return KernelBuffers(f=np.zeros(3 * n + 2 * nb + N_DRIVE), par=par,
+    flowing = par[P_BAND_FLOW] != 0.0
+    flow = np.zeros((n if flowing else 0, len(FLOW_COLS)))
+    if flowing:
+        flow[:, FL_REST] = flow_rest
+        flow[:, FL_TENSION] = flow_tension
+    return KernelBuffers(f=np.zeros(3 * n + (0 if flowing else 2 * nb) + N_DRIVE), par=par,
                          hint=np.array(hint, dtype=np.int64), acc=np.zeros(len(ACC_NAMES)),
                          seg_out=np.zeros((n, len(SEG_COLS))),
                          band_out=np.zeros((nb, len(BAND_COLS))),
-                         scratch=np.zeros((n, len(SCRATCH_COLS))))
+                         scratch=np.zeros((n, len(SCRATCH_COLS))), flow=flow)
 
 
 __all__ = [name for name in list(globals()) if name.isupper()] + [

@@ -205,6 +205,28 @@ def test_band_in_the_kernel_resumes_bit_for_bit_in_process(band):
         assert np.array_equal(getattr(resumed, name), getattr(full, name)), name
 
 
+def test_the_flowing_band_resumes_bit_for_bit_in_process():
+    """The flowing band's state (each span's material, the slip rates: the kernel's ``flow``
+    buffer) is not Exudyn's: the checkpoint carries it, and a run resumed halfway gives the
+    same arrays to the bit."""
+    from multibody.checkpoint import Checkpointer, decode
+    from pushbelt.simulation import simulate
+    from pushbelt.case import dump_case, load_case
+
+    case = load_case(None, ["solver.end_time=0.004", "solver.steady_window=0.002",
+                            "operating.load_ramp_start=0", "operating.load_ramp_duration=1e-3",
+                            "solver.sample_period=5e-5", "belt.band_model=flow",
+                            'belt.reduced_belt_limits="warn"'])
+    written = []
+    full = simulate(case, checkpoint=Checkpointer(
+        "unused", dump_case(case, comments=False), every_steps=1500,
+        write_bytes=lambda path, data: written.append(data)))
+    assert written and full.meta["band_model"] == "flow"
+    resumed = simulate(case, resume=decode(written[0]))
+    for name in ARRAYS:
+        assert np.array_equal(getattr(resumed, name), getattr(full, name)), name
+
+
 # --- refused checkpoints leave the folder as it was ---------------------------------------------
 def _damaged(data: bytes) -> bytes:
     return data[: len(data) // 2]
