@@ -13,6 +13,8 @@ DESIGN.md section or equation, assembled in :mod:`.assembly`:
   gradient terms.
 - :mod:`.band_substeps`: the band nodes on their own substeps of the solver's step.
 - :mod:`.band_implicit`: the band chain's stiffness implicit (its modified-mass kick).
+- :mod:`.band_flow`: the flowing band (belt.band_model = "flow", experimental): no band nodes,
+  a massless band on the saddle points whose material flows over them; its state in ``flow``.
 - :mod:`.drive`: speed servo or induction motor and primary shaft (ERRATA 25), secondary shaft,
   load inertia and brake (ERRATA 26), ratio controller and sheave clamping.
 - :mod:`.bookkeeping`: watchdog, outputs, works and time integrals.
