@@ -59,6 +59,7 @@ class BeltModelParameters:
     reduction_factor: float = 1.0  # r = L / (t N): physical elements per segment
     band_model: str = "nodes"    # "nodes" (band nodes, kernel.band) or "flow" (kernel.band_flow)
     band_lumped_mass: float = 0.0  # band mass each segment body carries ("flow") [kg]
+    saddle_tilt_stiffness: float = 0.0  # "flow": the saddle support's tilt stiffness [N m/rad]
 
     @property
     def flowing_band(self) -> bool:
@@ -107,13 +108,16 @@ def belt_parameters(inputs) -> BeltModelParameters:
     ear_play = seg.ear_clearance + length ** 2 / (8.0 * r_small)
     band_height = band.saddle_height + 0.5 * band.pack_thickness
     band_length = pul.belt_length + 2.0 * math.pi * band_height
-    lumped = 0.0
+    lumped = tilt = 0.0
     if band.model == BAND_FLOW:
         # no band nodes: one band point per saddle (the diagnostics' rows), the band's mass
         # carried by the segments (kernel.band_flow), spread over the saddle length
         n_band = n
         lumped = band.mass_per_length * band_length / n
         inertia += lumped * length ** 2 / 12.0
+        # the band nodes' saddle support (k per node, nodes of them) spread along the saddle
+        # resists a segment's tilt against the band: k nodes l^2 / 12 (kernel.band_flow)
+        tilt = k.saddle_stiffness * nodes * length ** 2 / 12.0
     node_mass = band.mass_per_length * band_length / n_band
     return BeltModelParameters(
         n_segments=n, pitch=pitch, segment_length=length, segment_mass=mass + lumped,
@@ -127,4 +131,5 @@ def belt_parameters(inputs) -> BeltModelParameters:
         wedge_damping=k.wedge_damping, element_stiffness=k.element_stiffness,
         element_damping=k.element_damping, saddle_stiffness=k.saddle_stiffness,
         saddle_damping=k.saddle_damping, friction_velocity=c.friction_velocity,
-        reduction_factor=r, band_model=band.model, band_lumped_mass=lumped)
+        reduction_factor=r, band_model=band.model, band_lumped_mass=lumped,
+        saddle_tilt_stiffness=tilt)

@@ -105,13 +105,15 @@ ELASTIC_REDUCED_RATIO_MIN = 0.9
 ELASTIC_REDUCED_MEASURED = "at i = 0.8, 0.4 x: 72 / 100 / 120 segments -6.7 / -17.9 / -11.2 %"
 # the flowing band (belt.band_model = "flow") on a reduced belt: measured against its own full
 # belt (156 segments), i = 1, 0.4 x, step-converged (docs/benchmarks.md)
-FLOW_REDUCED_MEASURED = ("72 segments slip 1.22 % against the full belt's 0.70-0.74 % (+66 %), "
-                         "efficiency -2.3 points; the band nodes' 72-segment belt +14 %")
+FLOW_REDUCED_MEASURED = ("72 segments slip 1.02 % against the full belt's 0.86 % (+18 %), "
+                         "efficiency -3.2 points; the band nodes' 72-segment belt +14 %, -1.2 "
+                         "points")
 # the flowing band's full belt against the band nodes' (156 segments, 8 kN, 1600 rpm, 0.25 s,
 # each at its "auto" step; docs/benchmarks.md): why it is experimental
-FLOW_MEASURED = ("at i = 1, 0.4 x the slip limit slip +3 %, efficiency -0.4 points, band "
-                 "tension +8 / +9 %; at 0.8 x slip +131 % (5.8 against 2.5 %), efficiency -4.0 "
-                 "points, thrust ratio -25 %; at i = 2, 0.4 x slip +62 %, band tension +7 / +11 %")
+FLOW_MEASURED = ("at i = 1, 0.4 x the slip limit slip +21 %, efficiency -1.0 point, band "
+                 "tension +2 / +6 %; at 0.8 x slip -3 %, efficiency -0.1 point, band tension "
+                 "+11 / +13 %; at i = 2, 0.4 x slip +42 %, efficiency -1.5 points, band tension "
+                 "+7 / +10 %")
 
 
 def band_model_warnings(meta: dict) -> list[str]:

@@ -20,7 +20,8 @@ secondary torque 1 %, thrust ratio 5 %, strand tensions 5 %), measured against t
                                                                   120 segments thrust ratio
                                                                   -6.7 / -17.9 / -11.2 %
   the flowing band              the physical count               i = 1, 0.4 x: 72 segments
-  (belt.band_model = "flow")                                      slip +66 % over its 156
+  (belt.band_model = "flow")                                      slip +18 %, efficiency -3.2
+                                                                  points against its 156
 
 The first two are what the model can run at all. The last four (the "validated range") say
 where a reduced belt stops telling the full belt's story: belt.reduced_belt_limits = "refuse"

@@ -497,7 +497,8 @@ def _flow_parameters(params) -> dict:
     if not params.flowing_band:
         return {}
     return {"band_flow": 1.0, "band_ea": params.band_axial_stiffness,
-            "band_c_mat": flow_span_damping(params), "band_mpl": params.band_mass_per_length}
+            "band_c_mat": flow_span_damping(params), "band_mpl": params.band_mass_per_length,
+            "band_k_tilt": params.saddle_tilt_stiffness}
 
 
 def flow_rest_lengths(params, layout, q) -> np.ndarray:

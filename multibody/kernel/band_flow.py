@@ -34,6 +34,13 @@ segments):
   (paper eq. 13-21: the band mass rides on the segments, so the segments carry its inertia
   and the saddles see T - m' v^2). N_k takes the spans' tensions at the last call's slip
   rates (the Newton's start), so it lags the step's own friction by one step.
+- Saddle support: the band presses the whole saddle, so a segment tilted by delta against the
+  band's direction at its saddle point (that of P_{k+1} - P_{k-1}) is turned back by -k delta,
+  V = k delta^2 / 2, k the band nodes' saddle support spread along the saddle (k_sad nodes
+  l^2 / 12, multibody.parameters), its reaction on the neighbours' saddle points. Without it
+  the segments rocked on the sheaves and the belt slipped 2.3 x the band nodes' at 0.8 x the
+  slip limit (156 segments: 5.8 against 2.5 %); with it 2.42 %. A saturating version (the
+  moment capped at N l / 3) broke the energy balance and slipped 65 % less at 0.4 x.
 - Step (backward Euler in m, with each span's L at the new positions): the slip rates w solve
   r_k = T_k(w) - T_{k-1}(w) - F_k(w_k) = 0, the gradient of the convex
   Phi(w) = sum_j [a_j (w_j - w_{j+1})^2 / 2 - T0_j (w_j - w_{j+1})] + sum_k mu_b N_k
@@ -52,8 +59,9 @@ flow_band_step_limit, 5-6 x the band nodes' at 72-400 segments), and "auto" take
 share of it (multibody.simulate.FLOW_STEP_SHARE).
 
 Status: experimental (README "The flowing band"): on the physical belt it gives the band nodes'
-slip at i = 1, 0.4 x, but 2.3 x it at 0.8 x and 1.6 x at i = 2, with the segments dithering on
-the sheaves several times more; its reduced belts are refused (multibody.segment_limits).
+slip within 3 % and their efficiency within 0.1 point at i = 1, 0.8 x, but slips 21 % more at
+0.4 x and 42 % more at i = 2, its band tension 2-13 % higher; its reduced belts are refused
+(multibody.segment_limits).
 """
 from __future__ import annotations
 
@@ -65,7 +73,7 @@ from multibody.kernel.slots import (B_SADDLE_FRICTION, B_SADDLE_NORMAL, B_SLIDE,
                                     BAD_NUMBER, FL_A, FL_BX, FL_BY, FL_DIAG, FL_DW, FL_G0X, FL_L,
                                     FL_LDOT, FL_MU_N, FL_R, FL_REST, FL_SLIP, FL_T0, FL_TENSION,
                                     FL_WORK_C, FL_WORK_Y, FL_WORK_Z, FL_X, FL_Y, P_BAND_C_MAT,
-                                    P_BAND_EA, P_BAND_H, P_BAND_MPL, P_MU_B, P_V_EPS, SC_COS,
+                                    P_BAND_EA, P_BAND_H, P_BAND_K_TILT, P_BAND_MPL, P_MU_B, P_V_EPS, SC_COS,
                                     SC_SIN)
 
 _GAUSS_U = (0.5 - 0.5 * math.sqrt(0.6), 0.5, 0.5 + 0.5 * math.sqrt(0.6))
@@ -139,6 +147,33 @@ def span_geometry(q, qd, scratch, flow, bh):
             rate += (gx * (qd[3 * k] + w * scratch[k, SC_COS])
                      + gy * (qd[3 * k + 1] + w * scratch[k, SC_SIN]))
         flow[j, FL_LDOT] = rate
+
+
+@numba.njit(cache=True, inline="always")
+def saddle_tilt(q, f, scratch, flow, bh, k_tilt, potential):
+    """A segment tilted by delta against the band's direction at its saddle point (that of
+    P_{k+1} - P_{k-1}, the Catmull-Rom tangent) is turned back by -k delta, V = k delta^2 / 2;
+    the reaction turns the band on the neighbours' saddle points."""
+    n = flow.shape[0]
+    for k in range(n):
+        kp = k + 1 if k + 1 < n else 0
+        km = k - 1 if k > 0 else n - 1
+        dx = flow[kp, FL_X] - flow[km, FL_X]
+        dy = flow[kp, FL_Y] - flow[km, FL_Y]
+        d2 = dx * dx + dy * dy
+        delta = q[3 * k + 2] - math.atan2(dy, dx)
+        delta = (delta + math.pi) % (2.0 * math.pi) - math.pi
+        moment = k_tilt * delta
+        potential += 0.5 * moment * delta
+        f[3 * k + 2] -= moment
+        gx, gy = moment * -dy / d2, moment * dx / d2  # -dV/dP_{k+1} = M dphi/dP_{k+1}
+        f[3 * kp] += gx
+        f[3 * kp + 1] += gy
+        f[3 * kp + 2] += bh * (gx * scratch[kp, SC_COS] + gy * scratch[kp, SC_SIN])
+        f[3 * km] -= gx
+        f[3 * km + 1] -= gy
+        f[3 * km + 2] -= bh * (gx * scratch[km, SC_COS] + gy * scratch[km, SC_SIN])
+    return potential
 
 
 @numba.njit(cache=True, inline="always")
@@ -304,6 +339,8 @@ def flow_band_forces(q, qd, f, band_out, scratch, flow, par, h, potential, p_dis
             status = BAD_NUMBER
         elif strain > worst_strain:
             worst_strain = strain
+    if par[P_BAND_K_TILT] > 0.0:
+        potential = saddle_tilt(q, f, scratch, flow, bh, par[P_BAND_K_TILT], potential)
     for k in range(n):
         km = k - 1 if k > 0 else n - 1
         w = flow[k, FL_SLIP]

@@ -96,6 +96,7 @@ P_BAND_FLOW = 72         # 1: the band is the flowing band of kernel.band_flow (
 P_BAND_EA = 73           # flowing band: the pack's axial stiffness EA [N]
 P_BAND_C_MAT = 74        # flowing band: damping per unit strain rate, link damping x l0 [N s]
 P_BAND_MPL = 75          # flowing band: the pack's mass per length m' [kg/m]
+P_BAND_K_TILT = 76       # flowing band: a saddle's tilt stiffness against the band [N m/rad]
 
 # --- accumulators acc[A_*]: carried between calls, and the outputs of the last call -----------
 A_T_LAST = 0             # time of the last call that advanced the integrals [s]

@@ -196,3 +196,25 @@ def test_a_reduced_flowing_belt_is_refused_unless_asked():
     assert "band_model" in str(err.value) and str(case.physical_elements) in str(err.value)
     prepare(belt_inputs(load_case(overrides=[FLOW, 'belt.reduced_belt_limits="warn"'])))
     prepare(belt_inputs(load_case(overrides=[FLOW, f"belt.n_elements={case.physical_elements}"])))
+
+
+def test_a_tilted_segment_is_turned_back_towards_the_band():
+    """The saddle's support: a segment tilted by delta against the band's direction takes the
+    moment -k delta (k = saddle_tilt_stiffness, the band nodes' support spread along the
+    saddle) beside what the spans' tensions give it through the band height (the same tilt
+    with k = 0)."""
+    case, params, layout, par, q, v, hint = _state()
+    assert params.saddle_tilt_stiffness > 0.0
+    zero = np.zeros_like(v)
+    k = int(np.argmax(layout.segment_pose[:, 0]))  # a segment on the secondary's wrap
+    tilted = q.copy()
+    tilted[3 * k + 2] += 1e-4
+
+    def moment_change(k_tilt):
+        p = par.copy()
+        p[K.P_BAND_K_TILT] = k_tilt
+        base = _eval(params, layout, p, q, zero, hint).f[3 * k + 2]
+        return _eval(params, layout, p, tilted, zero, hint, q_rest=q).f[3 * k + 2] - base
+
+    support = moment_change(params.saddle_tilt_stiffness) - moment_change(0.0)
+    assert support == pytest.approx(-params.saddle_tilt_stiffness * 1e-4, rel=1e-3)
