@@ -114,7 +114,7 @@ class BeltSection(Section):
         "belt.reduced_belt_limits = 'warn'): a massless band on the saddles whose material flows "
         "over them against the band-saddle friction, its mass on the segments "
         "(multibody.kernel.band_flow): no band nodes, 'auto' 1.7 x the nodes' step at 156 "
-        "segments and 0.35 x their cost, but against the band nodes at 156 segments slip +21 / "
+        "segments and 0.42 x their cost, but against the band nodes at 156 segments slip +21 / "
         "-3 / +42 % at i = 1 0.4 x / 0.8 x / i = 2 0.4 x, band tension +2 to +13 % (README)",
         choices=("nodes", "flow"))
 
