@@ -77,8 +77,10 @@ FRICTION_SAFETY = 0.5
 # two modes give the same belt), the one every reduced-belt rule was measured at, at any count.
 IMPLICIT_CHAIN_SAFETY = 0.375
 # with the flowing band (belt.band_model = "flow", kernel.band_flow) "auto" takes at most this
-# share of its stable step (flow_band_step_limit): an accuracy step, as above (measured below,
-# docs/benchmarks.md)
+# share of its stable step (flow_band_step_limit), an accuracy step as above. Measured at 156
+# segments, i = 1, 0.25 s (README "The flowing band"): at 0.8 of the limit (1.61e-6 s) the slip
+# was 18 % lower and the thrust ratio 8 % lower than at 0.29 of it; at 0.25 (5.03e-7 s), 0.8 x
+# the slip limit, half the step moves the slip by 0.06 % and the band tension by 0.5 %
 FLOW_STEP_SHARE = 0.25
 
 
@@ -163,6 +165,9 @@ def step_limits(params, layout, sheave=None, substeps: bool = False,
               math.sqrt(4.0 * k_rad / m_s)]
     if params.flowing_band:  # no band nodes: a segment on its spans (flow_band_step_limit)
         omegas.append(2.0 / flow_band_step_limit(params))
+        # and its tilt on the saddle's support (kernel.band_flow.saddle_tilt): never the
+        # smallest (6.3e-6 s at 72 segments, 1.0e-5 s at 156), kept for the estimate's sake
+        omegas.append(math.sqrt(params.saddle_tilt_stiffness / params.segment_inertia))
     else:
         band = band_step_limit(params, layout, implicit_chain)
         omegas.append(2.0 / (band * MAX_BAND_SUBSTEPS if substeps else band))
