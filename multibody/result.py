@@ -113,7 +113,7 @@ FLOW_REDUCED_MEASURED = ("72 segments slip 1.02 % against the full belt's 0.86 %
 FLOW_MEASURED = ("at i = 1, 0.4 x the slip limit slip +21 %, efficiency -1.0 point, band "
                  "tension +2 / +6 %; at 0.8 x slip -3 %, efficiency -0.1 point, band tension "
                  "+11 / +13 %; at i = 2, 0.4 x slip +42 %, efficiency -1.5 points, band tension "
-                 "+7 / +10 %")
+                 "+7 / +10 %; at i = 2, 0.8 x slip -24 %, efficiency +1.2 points")
 
 
 def band_model_warnings(meta: dict) -> list[str]:

@@ -60,8 +60,8 @@ share of it (multibody.simulate.FLOW_STEP_SHARE).
 
 Status: experimental (README "The flowing band"): on the physical belt it gives the band nodes'
 slip within 3 % and their efficiency within 0.1 point at i = 1, 0.8 x, but slips 21 % more at
-0.4 x and 42 % more at i = 2, its band tension 2-13 % higher; its reduced belts are refused
-(multibody.segment_limits).
+0.4 x, 42 % more at i = 2, 0.4 x and 24 % less at i = 2, 0.8 x, its band tension 2-13 % higher;
+its reduced belts are refused (multibody.segment_limits).
 """
 from __future__ import annotations
 
