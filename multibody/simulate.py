@@ -506,30 +506,18 @@ def _flow_parameters(params) -> dict:
             "band_k_tilt": params.saddle_tilt_stiffness}
 
 
-def flow_rest_lengths(params, layout, q) -> np.ndarray:
-    """The flowing band's material in each span at the start: the span's path length
-    (kernel.band_flow.span_length through the saddle points of q) unstrained from the
-    layout's tension T0, L / (1 + T0 / EA)."""
-    from multibody.kernel.band_flow import span_length
-
-    n, bh = params.n_segments, params.band_height
-    pose = q[:3 * n].reshape(n, 3)
-    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
-    px, py = pose[:, 0] + bh * s, pose[:, 1] - bh * c
-    out = np.empty(n)
-    for j in range(n):
-        m, k, k2 = (j - 1) % n, (j + 1) % n, (j + 2) % n
-        out[j] = span_length(px[m], py[m], px[j], py[j], px[k], py[k], px[k2], py[k2])[0]
-    return out / (1.0 + layout.tension0 / params.band_axial_stiffness)
-
-
 def make_run_buffers(params, layout, par, q, hint) -> K.KernelBuffers:
     """The kernel's buffers of a run of these parameters: with the flowing band its
-    material's rest lengths at q and the start tension."""
+    material placed on the spans at q, unstrained from the start tension T0
+    (kernel.band_flow.place_band), and T0 for the first call's pressure."""
     if not params.flowing_band:
         return K.make_buffers(par, params.n_segments, hint)
-    return K.make_buffers(par, params.n_segments, hint, flow_rest_lengths(params, layout, q),
-                          layout.tension0)
+    from multibody.kernel.band_flow import place_band
+
+    buf = K.make_buffers(par, params.n_segments, hint, 1.0, layout.tension0)
+    place_band(q, buf.scratch, buf.flow, params.band_height,
+               layout.tension0 / params.band_axial_stiffness)
+    return buf
 
 
 def end_stop_travels(inputs, params, layout) -> tuple[float, float, float, float]:

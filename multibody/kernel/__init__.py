@@ -45,12 +45,13 @@ from pathlib import Path
 from multibody.kernel import slots as _slots
 from multibody.kernel.assembly import belt_forces
 from multibody.kernel.band_implicit import W_COLUMNS as BAND_CHAIN_COLUMNS
+from multibody.kernel.band_flow import place_band
 from multibody.kernel.band_implicit import solve_chain
 from multibody.kernel.band_substeps import band_kick, band_substeps, catch_up
 from multibody.kernel.verlet import complete_kick, half_step_velocity
 from multibody.kernel.slots import *  # noqa: F401,F403 - the slot names are the kernel's API
 
-__all__ = ["belt_forces", "band_substeps", "catch_up", "band_kick", "solve_chain",
+__all__ = ["belt_forces", "band_substeps", "catch_up", "band_kick", "solve_chain", "place_band",
            "BAND_CHAIN_COLUMNS", "half_step_velocity", "complete_kick", *_slots.__all__]
 
 
@@ -88,6 +89,7 @@ def _refresh_stale_cache(stamp: Path | None = None, flush=None) -> bool:
         solve_chain.recompile()
         catch_up.recompile()
         band_kick.recompile()
+        place_band.recompile()
     else:
         flush()
     try:

@@ -73,8 +73,8 @@ from multibody.kernel.slots import (B_SADDLE_FRICTION, B_SADDLE_NORMAL, B_SLIDE,
                                     BAD_NUMBER, FL_A, FL_BX, FL_BY, FL_DIAG, FL_DW, FL_G0X, FL_L,
                                     FL_LDOT, FL_MU_N, FL_R, FL_REST, FL_SLIP, FL_T0, FL_TENSION,
                                     FL_WORK_C, FL_WORK_Y, FL_WORK_Z, FL_X, FL_Y, P_BAND_C_MAT,
-                                    P_BAND_EA, P_BAND_H, P_BAND_K_TILT, P_BAND_MPL, P_MU_B, P_V_EPS, SC_COS,
-                                    SC_SIN)
+                                    P_BAND_EA, P_BAND_H, P_BAND_K_TILT, P_BAND_MPL, P_MU_B,
+                                    P_V_EPS, SC_COS, SC_SIN)
 
 _GAUSS_U = (0.5 - 0.5 * math.sqrt(0.6), 0.5, 0.5 + 0.5 * math.sqrt(0.6))
 _GAUSS_W = (5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0)
@@ -147,6 +147,19 @@ def span_geometry(q, qd, scratch, flow, bh):
             rate += (gx * (qd[3 * k] + w * scratch[k, SC_COS])
                      + gy * (qd[3 * k + 1] + w * scratch[k, SC_SIN]))
         flow[j, FL_LDOT] = rate
+
+
+@numba.njit(cache=True)
+def place_band(q, scratch, flow, bh, strain):
+    """The band's material at the start: each span's rest length, its path length at q (the
+    segments' frames into ``scratch``, :func:`span_geometry`) unstrained by 1 + ``strain``
+    (T0 / EA)."""
+    for k in range(scratch.shape[0]):
+        scratch[k, SC_COS] = math.cos(q[3 * k + 2])
+        scratch[k, SC_SIN] = math.sin(q[3 * k + 2])
+    span_geometry(q, q * 0.0, scratch, flow, bh)
+    for j in range(flow.shape[0]):
+        flow[j, FL_REST] = flow[j, FL_L] / (1.0 + strain)
 
 
 @numba.njit(cache=True, inline="always")
@@ -259,14 +272,13 @@ def flow_band_forces(q, qd, f, band_out, scratch, flow, par, h, potential, p_dis
     mu_b = par[P_MU_B]
     v_eps2 = par[P_V_EPS] * par[P_V_EPS]
     span_geometry(q, qd, scratch, flow, bh)
-    # each span's tension at zero slip, T0_j, and its slope a_j in the slip rates
+    # each span's tension at zero slip, T0_j, its slope a_j in the slip rates, and its tension
+    # with the last call's slip rates (the Newton's start), for the pressure
     for j in range(n):
+        j2 = j + 1 if j + 1 < n else 0
         m = flow[j, FL_REST]
         flow[j, FL_T0] = ea * (flow[j, FL_L] - m) / m + c_mat / m * flow[j, FL_LDOT]
         flow[j, FL_A] = (h * ea + c_mat) / m
-    # each span's tension with the last call's slip rates (the Newton's start), for the pressure
-    for j in range(n):
-        j2 = j + 1 if j + 1 < n else 0
         flow[j, FL_TENSION] = flow[j, FL_T0] - flow[j, FL_A] * (flow[j, FL_SLIP]
                                                                   - flow[j2, FL_SLIP])
     # each saddle's pressure from those tensions, friction capacity mu_b N
@@ -342,7 +354,6 @@ def flow_band_forces(q, qd, f, band_out, scratch, flow, par, h, potential, p_dis
     if par[P_BAND_K_TILT] > 0.0:
         potential = saddle_tilt(q, f, scratch, flow, bh, par[P_BAND_K_TILT], potential)
     for k in range(n):
-        km = k - 1 if k > 0 else n - 1
         w = flow[k, FL_SLIP]
         friction = flow[k, FL_MU_N] * w / math.sqrt(w * w + v_eps2)
         p_diss += friction * w
